@@ -34,13 +34,13 @@ def parse_tsv(text: str, origin: str = "<table>") -> list[dict[str, str]]:
 @functools.lru_cache(maxsize=None)
 def load(name: str) -> tuple[dict[str, str], ...]:
     """Rows of the bundled table ``data/<name>.tsv`` (cached, read-only)."""
-    ref = resources.files(__package__).joinpath("data", f"{name}.tsv")
+    ref = resources.files(__package__).joinpath("data").joinpath(f"{name}.tsv")
     return tuple(parse_tsv(ref.read_text(encoding="utf-8"), f"{name}.tsv"))
 
 
 def read_data_text(filename: str) -> str:
     """Raw text of a bundled data file (for non-TSV data)."""
-    return resources.files(__package__).joinpath("data", filename).read_text(encoding="utf-8")
+    return resources.files(__package__).joinpath("data").joinpath(filename).read_text(encoding="utf-8")
 
 
 def load_user(path: str | Path) -> list[dict[str, str]]:

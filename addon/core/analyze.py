@@ -1,0 +1,147 @@
+"""Text → words → phonemes → syllables → timed visemes: the ANALYSIS JSON (docs/ARCHITECTURE.md).
+
+Stages, each its own module: normalize (text → word/pause tokens with source spans), evowel (e vs é),
+g2p (letters → phonemes), syllables (FSA patterns), durations (text-only timing).
+"""
+from __future__ import annotations
+
+import copy
+from typing import Iterable, Sequence
+
+from . import durations
+from .errors import LafalInputError
+from .evowel import ELexicon, default_lexicon
+from .g2p import phonemize_part
+from .normalize import normalize
+from .phonemes import inventory
+from .syllables import syllabify
+
+ROUND = 4  # decimals of a second in the JSON (0.1 ms)
+
+
+def _word_structure(word: str, lex: ELexicon) -> tuple[str, list[tuple[str, str, tuple[str, ...]]], list[str]]:
+    """(respelling, [(syllable text, pattern, symbols)], warnings) of one normalised word."""
+    resolved = lex.resolve(word)
+    sylls: list[tuple[str, str, tuple[str, ...]]] = []
+    warnings: list[str] = []
+    for part, shown in zip(resolved.split("-"), word.split("-")):
+        phones = phonemize_part(part)
+        parts, warns = syllabify(phones, part)
+        warnings.extend(f"{w} (in '{word}')" for w in warns)
+        for syl in parts:
+            sylls.append((shown[syl.start:syl.end], syl.pattern, tuple(p.symbol for p in syl.phones)))
+    return resolved, sylls, warnings
+
+
+def analyze(text: str, rate: float = 1.0, lexicon: ELexicon | None = None) -> dict:
+    """The ANALYSIS JSON dict for one text (text-only timing)."""
+    if not isinstance(text, str):
+        raise LafalInputError("The text must be a string.")
+    rate = durations.check_rate(rate)
+    lex = lexicon or default_lexicon()
+    norm = normalize(text)
+    warnings = list(norm.warnings)
+    cache: dict[str, tuple] = {}
+    entries: list = []  # ("word", token, structure) | ("pause", strength)
+    for tok in norm.tokens:
+        if tok.kind == "pause":
+            entries.append(("pause", tok.strength))
+            continue
+        struct = cache.get(tok.text)
+        if struct is None:
+            struct = cache[tok.text] = _word_structure(tok.text, lex)
+            warnings.extend(struct[2])
+        if not struct[1]:
+            warnings.append(f"skipped '{tok.text}': it has no vowel to speak")
+            continue
+        entries.append(("word", tok, struct))
+    if not any(e[0] == "word" for e in entries):
+        raise LafalInputError("The text has no word Lafal can speak.")
+
+    inv = inventory()
+    words, pauses = [], []
+    t = 0.0
+    seen_word = False
+    for idx, entry in enumerate(entries):
+        if entry[0] == "pause":
+            if not seen_word:
+                continue  # no pause before the first word
+            end = t + durations.pause_seconds(entry[1], rate)
+            if pauses and abs(pauses[-1]["end"] - t) < 1e-9:
+                pauses[-1]["end"] = end   # consecutive pauses merge
+            else:
+                pauses.append({"start": t, "end": end})
+            t = end
+            continue
+        seen_word = True
+        _, tok, (resolved, sylls, _) = entry
+        nxt = entries[idx + 1][0] if idx + 1 < len(entries) else "end"
+        secs = durations.word_durations([list(s[2]) for s in sylls], nxt != "word", rate)
+        w_start = t
+        syl_out = []
+        for (shown, pattern, symbols), ds in zip(sylls, secs):
+            s_start = t
+            ph_out = []
+            for sym, d in zip(symbols, ds):
+                ph_out.append({"symbol": sym, "viseme": inv[sym].viseme, "start": t, "end": t + d})
+                t += d
+            syl_out.append({"text": shown, "pattern": pattern, "start": s_start, "end": t, "phonemes": ph_out})
+        words.append({"text": tok.text, "source": list(tok.source), "respelling": resolved,
+                      "start": w_start, "end": t, "syllables": syl_out})
+    result = {"text": text, "duration": t, "words": words, "pauses": pauses}
+    if warnings:
+        result["warnings"] = warnings
+    return round_times(result)
+
+
+def round_times(analysis: dict) -> dict:
+    """Round every time in place to ROUND decimals (keeps JSON small and stable)."""
+    r = lambda x: round(float(x), ROUND)  # noqa: E731
+    analysis["duration"] = r(analysis["duration"])
+    for w in analysis["words"]:
+        w["start"], w["end"] = r(w["start"]), r(w["end"])
+        for s in w["syllables"]:
+            s["start"], s["end"] = r(s["start"]), r(s["end"])
+            for p in s["phonemes"]:
+                p["start"], p["end"] = r(p["start"]), r(p["end"])
+    for p in analysis["pauses"]:
+        p["start"], p["end"] = r(p["start"]), r(p["end"])
+    return analysis
+
+
+def iter_phonemes(analysis: dict) -> Iterable[dict]:
+    for w in analysis["words"]:
+        for s in w["syllables"]:
+            yield from s["phonemes"]
+
+
+def retime(analysis: dict, intervals: Sequence[tuple[float, float]], duration: float | None = None,
+           min_pause: float = 0.02) -> dict:
+    """A copy of `analysis` whose phonemes take `intervals` (in phoneme order); syllable and word times follow,
+    and pauses are the gaps between words longer than `min_pause` seconds (plus any leading gap)."""
+    out = copy.deepcopy(analysis)
+    phs = list(iter_phonemes(out))
+    if len(intervals) != len(phs):
+        raise LafalInputError(f"Got {len(intervals)} phoneme times for {len(phs)} phonemes.")
+    last = 0.0
+    for ph, (a, b) in zip(phs, intervals):
+        a, b = float(a), float(b)
+        if not (b >= a >= last - 1e-6):
+            raise LafalInputError(f"Phoneme times must increase; got {a:.3f}–{b:.3f} after {last:.3f}.")
+        ph["start"], ph["end"] = a, b
+        last = b
+    pauses = []
+    prev_end = 0.0
+    for w in out["words"]:
+        for s in w["syllables"]:
+            s["start"], s["end"] = s["phonemes"][0]["start"], s["phonemes"][-1]["end"]
+        w["start"], w["end"] = w["syllables"][0]["start"], w["syllables"][-1]["end"]
+        if w["start"] - prev_end > min_pause:
+            pauses.append({"start": prev_end, "end": w["start"]})
+        prev_end = w["end"]
+    total = max(prev_end, float(duration) if duration is not None else prev_end)
+    if total - prev_end > min_pause:
+        pauses.append({"start": prev_end, "end": total})
+    out["pauses"] = pauses
+    out["duration"] = total
+    return round_times(out)

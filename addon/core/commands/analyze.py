@@ -1,0 +1,49 @@
+"""Text → timed phonemes, syllables and visemes (the ANALYSIS JSON)."""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from ..analyze import analyze
+from ..errors import LafalInputError
+from ..evowel import ELexicon
+from .textinput import add_text_arguments, print_warnings, read_texts
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    add_text_arguments(parser)
+    parser.add_argument("--rate", type=float, default=1.0, help="speaking rate (1.0 normal, 2.0 twice as fast)")
+    parser.add_argument("--lexicon", metavar="TSV", help="user lexicon (word<TAB>respelling) over the built-in one")
+    parser.add_argument("--json", action="store_true", help="print JSON, one document per text and line")
+
+
+def _human(result: dict) -> str:
+    lines = []
+    for w in result["words"]:
+        sy = "-".join(s["text"] for s in w["syllables"])
+        pats = " ".join(s["pattern"] for s in w["syllables"])
+        phs = " ".join(p["symbol"] for s in w["syllables"] for p in s["phonemes"])
+        vis = " ".join(str(p["viseme"]) for s in w["syllables"] for p in s["phonemes"])
+        lines.append(f"{w['start']:7.3f}–{w['end']:7.3f}  {w['text']:<16} {sy:<20} {pats:<18} /{phs}/  visemes {vis}")
+    lines.append(f"duration {result['duration']:.3f} s, {len(result['words'])} words, {len(result['pauses'])} pauses")
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    texts = read_texts(args)
+    lexicon = ELexicon(user_path=args.lexicon) if args.lexicon else None
+    failed = 0
+    for no, text in enumerate(texts, 1):
+        line = no if len(texts) > 1 else None
+        try:
+            result = analyze(text, rate=args.rate, lexicon=lexicon)
+        except LafalInputError as exc:
+            if line is None:
+                raise
+            print(f"error: line {no}: {exc}", file=sys.stderr)
+            failed += 1
+            continue
+        print_warnings(result, line)
+        print(json.dumps(result, ensure_ascii=False) if args.json else _human(result))
+    return 2 if failed else 0
