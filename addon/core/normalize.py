@@ -1,0 +1,370 @@
+"""Text → word and pause tokens, each with its character span in the original text (paper 4.3).
+
+Case folding, punctuation → pauses, numbers → words (``numbers.py``), abbreviations
+(``data/abbreviations.tsv``), reduplication, acronyms spelled with letter names (``data/letters.tsv``),
+diacritics folded (é è ê ë kept: they force the e reading downstream), unspeakable characters skipped
+with one warning. One regex pass over the whole text, so the work is linear in its length.
+"""
+from __future__ import annotations
+
+import functools
+import re
+import unicodedata
+from dataclasses import dataclass
+
+from . import numbers, tables
+from .errors import LafalDataError, LafalInputError
+
+
+@dataclass(frozen=True, slots=True)
+class Token:
+    kind: str                 # "word" | "pause"
+    text: str                 # word: lower-case a-z, é è ê ë and '-' only; pause: the punctuation
+    source: tuple[int, int]   # character span in the ORIGINAL text (end exclusive)
+    strength: str | None = None   # pause: "short" (, ; : – —) or "long" (. ! ? … and end of paragraph)
+
+
+@dataclass
+class Normalized:
+    tokens: list[Token]
+    warnings: list[str]
+
+
+VOWELS = frozenset("aeiouéèêë")
+_WORD_OK = re.compile(r"[a-zéèêë]+(?:-[a-zéèêë]+)*")
+_LONG = frozenset(".!?…。！？")
+_MAX_NAMED = 20               # unspeakable characters named in the warning
+
+# Character classes. Latin letters (with precomposed diacritics); marks and invisible joiners may sit
+# inside a word (NFD input, soft hyphens); apostrophes inside a word are dropped (Jum'at → jumat).
+_L = "A-Za-z\u00C0-\u00D6\u00D8-\u00F6\u00F8-\u024F\u0259\u1E00-\u1EFF"
+_MARK = "\u0300-\u036F\u00AD\u200B-\u200D\u2060\uFEFF"
+_APOS = "'\u2019\u02BC\u2018`"
+_HY = "\\-\u2010\u2011"
+_PART = f"[{_L}][{_L}{_MARK}]*(?:[{_APOS}][{_L}][{_L}{_MARK}]*)*"
+_WORD = f"{_PART}(?:[{_HY}]{_PART})*"
+_SPLIT_HY = re.compile(f"[{_HY}]")
+_APOS_SET = frozenset(_APOS)
+# Integers: "12.345.678" (dot = thousands separator) or plain digits. Possessive so that a digit run
+# followed by ".5" is not split; such runs are read by the "dotted" alternative ("3.1" → tiga titik satu).
+_INT = r"[0-9]{1,3}(?:\.[0-9]{3})++(?![0-9]|\.[0-9])|[0-9]++(?!\.[0-9])"
+_SCALE_WORDS = {"ribu": "thousand", "juta": "million", "miliar": "billion", "milyar": "billion",
+                "triliun": "trillion"}
+# Brackets, quotes and ASCII signs between words are dropped without a warning.
+_SILENT = frozenset("\"'()[]{}<>*_/\\|~^`#@+=-%$&¡¿«»‹›“”„‟‘’‚‛「」『』【】〔〕〈〉《》•·")
+
+
+@functools.lru_cache(maxsize=None)
+def _letters() -> dict[str, str]:
+    names = {row["letter"]: row["name"] for row in tables.load("letters")}
+    for c in "abcdefghijklmnopqrstuvwxyz":
+        if not _WORD_OK.fullmatch(names.get(c, "")):
+            raise LafalDataError(f"letters.tsv has no valid name for the letter '{c}'.")
+    return names
+
+
+@functools.lru_cache(maxsize=None)
+def _abbreviations() -> tuple[dict[str, tuple[str, ...]], dict[str, tuple[str, ...]]]:
+    """(plain-letter entries, entries with periods or signs), keys lower case."""
+    plain: dict[str, tuple[str, ...]] = {}
+    special: dict[str, tuple[str, ...]] = {}
+    for row in tables.load("abbreviations"):
+        key, words = row["abbreviation"].lower(), tuple(row["expansion"].split())
+        if not key or not words or not all(_WORD_OK.fullmatch(w) for w in words):
+            raise LafalDataError(f"abbreviations.tsv: bad row for '{row['abbreviation']}'.")
+        (plain if key.isalpha() else special)[key] = words
+    return plain, special
+
+
+@functools.lru_cache(maxsize=None)
+def _currencies() -> dict[str, str]:
+    out = {row["symbol"].lower(): row["word"] for row in tables.load("currencies")}
+    if not all(_WORD_OK.fullmatch(w) for w in out.values()):
+        raise LafalDataError("currencies.tsv has a word that is not lower-case letters.")
+    return out
+
+
+def _alt(entries) -> str:
+    """Regex alternation of literal entries (longest first), case-insensitive, whole-word at letters."""
+    parts = []
+    for e in sorted(entries, key=len, reverse=True):
+        p = re.escape(e)
+        if e[0].isalpha():
+            p = f"(?<![{_L}]){p}"
+        if e[-1].isalpha():
+            p += f"(?![{_L}])"
+        elif e.count(".") == 1 and e.endswith("."):
+            p += r"(?=[ \t\u00A0]*[^\s])"     # "Dr. Budi": only when something follows on the line
+        parts.append(p)
+    return f"(?i:{'|'.join(parts)})" if parts else "(?!)"
+
+
+@functools.lru_cache(maxsize=None)
+def _pattern() -> re.Pattern:
+    _, special = _abbreviations()
+    cur_alts = _alt(_currencies())
+    alternatives = [
+        r"(?P<para>\n[^\S\n]*\n\s*)",
+        f"(?P<abbr>{_alt(special)})",
+        # An initial: "B.J. Habibie" (a capital letter, a period, then a capital): no sentence end.
+        f"(?P<initial>(?<![{_L}{_MARK}])[A-Z](?=\\.[ \\t\\u00A0]*[A-Z]))\\.",
+        f"(?P<cur>(?P<csym>{cur_alts})\\.?[ \\u00A0]?(?P<cnum>{_INT})(?:,(?P<cfrac>[0-9]+)|,-)?"
+        f"(?:[ \\u00A0]+(?P<cscale>(?i:ribu|juta|miliar|milyar|triliun))(?![{_L}]))?)",
+        r"(?P<phone>(?<![0-9])(?:\+[0-9]{1,3}|\(0[0-9]{1,4}\)|0[0-9]{1,4})(?:[- \u00A0]?[0-9]{2,5}){1,4}(?![0-9]))",
+        f"(?P<ord>(?<![{_L}0-9])[Kk][Ee][{_HY}]?(?P<onum>{_INT}))",
+        r"(?P<time>(?<![0-9.,:])(?P<th>[0-9]{1,2})(?P<tsep>[:.])(?P<tm>[0-9]{2})(?:(?P=tsep)(?P<ts>[0-9]{2}))?"
+        r"(?![0-9]|[.:,][0-9]))",
+        f"(?P<num>(?P<neg>(?<![^\\s(\\[{{\"'“‘«])[-\u2212](?=[0-9]))?(?P<int>{_INT})(?:,(?P<frac>[0-9]+))?"
+        f"(?P<an>-an(?![{_L}]))?(?P<pct>[ \\u00A0]?%)?)",
+        r"(?P<dotted>[0-9]+(?:\.[0-9]+)+)",
+        f"(?P<redup>(?P<rbase>{_PART})2(?P<rsuf>nya|an|kan|ku|mu|lah|pun)?(?![0-9{_L}]))",
+        f"(?P<word>{_WORD})",
+        "(?P<punct>[.!?…,;:。！？，、；：]+)",
+        r"(?P<dash>[\u2013\u2014\u2015]+|-{2,}|(?<!\S)-(?!\S))",
+        r"(?P<other>\S)",
+    ]
+    return re.compile("|".join(alternatives))
+
+
+# ---------------------------------------------------------------- letters and words
+
+_E_MARKS = {"\u0301": "é", "\u0300": "è", "\u0302": "ê", "\u0308": "ë"}
+_SPECIAL = {"ß": "ss", "æ": "ae", "œ": "oe", "ø": "o", "đ": "d", "ð": "d", "þ": "th", "ł": "l",
+            "ı": "i", "ŋ": "ng", "ſ": "s", "ħ": "h", "ŧ": "t", "ə": "ê"}   # ə: a dictionary schwa
+_fold_cache: dict[str, str | None] = {}
+
+
+def _fold_char(c: str) -> str | None:
+    """One (NFC) character → '' (drop), its spoken letters, or None when it cannot be spoken."""
+    if c in _fold_cache:
+        return _fold_cache[c]
+    if c in _APOS_SET or unicodedata.category(c) in ("Mn", "Me", "Cf"):
+        out: str | None = ""
+    else:
+        d = unicodedata.normalize("NFD", c.lower())
+        base, marks = d[0], d[1:]
+        if base == "e":
+            out = next((_E_MARKS[m] for m in marks if m in _E_MARKS), "e")
+        elif "a" <= base <= "z":
+            out = base
+        else:
+            out = _SPECIAL.get(base)
+            compat = unicodedata.normalize("NFKD", c.lower())
+            if out is None and compat != d:            # ligatures: ǆ → dz, ĳ → ij
+                folded = [_fold_char(k) for k in compat]
+                out = None if None in folded else "".join(folded) or None
+    _fold_cache[c] = out
+    return out
+
+
+def _fold(part: str, bad: list[str]) -> str:
+    out = []
+    for c in unicodedata.normalize("NFC", part):
+        f = _fold_char(c)
+        if f is None:
+            bad.append(c)
+        else:
+            out.append(f)
+    return "".join(out)
+
+
+def _spell(part: str, offset: int, bad: list[str]) -> list[tuple[str, int, int]]:
+    """Letter names, each spanning its own letter (with any combining marks after it)."""
+    names = _letters()
+    out: list[tuple[str, int, int]] = []
+    i = 0
+    while i < len(part):
+        j = i + 1
+        while j < len(part) and unicodedata.category(part[j]) in ("Mn", "Me", "Cf"):
+            j += 1
+        folded = _fold(part[i:j], bad)
+        for ch in folded:
+            base = unicodedata.normalize("NFD", ch)[0]
+            if base in names:
+                out.append((names[base], offset + i, offset + j))
+        i = j
+    return out
+
+
+@functools.lru_cache(maxsize=65536)
+def _word_pieces(chunk: str, shouting: bool) -> tuple[tuple[tuple[str, int, int], ...], tuple[str, ...]]:
+    """A word as written → ((token text, start, end) relative to the chunk, ...), unspeakable chars."""
+    bad: list[str] = []
+    plain, _ = _abbreviations()
+    whole = "-".join(p for p in (_fold(p, bad) for p in _SPLIT_HY.split(chunk)) if p)
+    if whole in plain:
+        return tuple((w, 0, len(chunk)) for w in plain[whole]), tuple(bad)
+    parts = []            # (folded, original, offset, spelled)
+    offset = 0
+    for original in _SPLIT_HY.split(chunk):
+        folded = _fold(original, [])
+        if folded:
+            caps = not any(c.islower() for c in original)
+            spelled = folded not in plain and (not (VOWELS & set(folded)) or (
+                caps and len(folded) <= 4 and not shouting))
+            parts.append((folded, original, offset, spelled))
+        offset += len(original) + 1
+    if not any(p[3] for p in parts):
+        return ((whole, 0, len(chunk)),) if whole else (), tuple(bad)
+    out: list[tuple[str, int, int]] = []
+    for folded, original, off, spelled in parts:
+        if spelled:
+            out += _spell(original, off, [])
+        elif folded in plain:
+            out += [(w, off, off + len(original)) for w in plain[folded]]
+        else:
+            out.append((folded, off, off + len(original)))
+    return tuple(out), tuple(bad)
+
+
+# ---------------------------------------------------------------- numbers
+
+def _int_words(s: str) -> list[str]:
+    return numbers.integer(s.replace(".", ""))
+
+
+def _number_words(m: re.Match) -> list[str]:
+    kind = m.lastgroup
+    if kind == "num":
+        digits = m["int"].replace(".", "")
+        out = numbers.decimal(digits, m["frac"]) if m["frac"] else numbers.integer(digits)
+        if m["neg"]:
+            out = [numbers.word("minus")] + out
+        if m["an"]:
+            out[-1] += numbers.word("approx_suffix")      # 1990-an → ... sembilan puluhan
+        if m["pct"]:
+            out.append(numbers.word("percent"))
+        return out
+    if kind == "cur":
+        digits, frac = m["cnum"].replace(".", ""), m["cfrac"]
+        out = numbers.decimal(digits, frac) if frac and frac.strip("0") else numbers.integer(digits)
+        if m["cscale"]:
+            out.append(numbers.word(_SCALE_WORDS[m["cscale"].lower()]))
+        return out + [_currencies()[m["csym"].lower()]]
+    if kind == "ord":
+        digits = m["onum"].replace(".", "")
+        if len(digits) > numbers.MAX_CARDINAL_DIGITS:
+            return [numbers.word("ordinal")] + numbers.digits(digits)
+        return numbers.ordinal(int(digits))
+    if kind == "time":
+        h, mi, s = int(m["th"]), int(m["tm"]), m["ts"]
+        if h <= 24 and mi <= 59 and (s is None or int(s) <= 59):
+            return numbers.clock(h, mi, int(s) if s is not None else None)
+        if m["tsep"] == ":":
+            return [w for g in (m["th"], m["tm"], s) if g for w in numbers.integer(g)]
+        return _dotted_words(m.group())
+    if kind == "dotted":
+        return _dotted_words(m.group())
+    if kind == "phone":
+        plus = numbers.word("plus")
+        return [plus if c == "+" else numbers.word(c) for c in m.group() if c == "+" or "0" <= c <= "9"]
+    raise AssertionError(kind)
+
+
+def _dotted_words(s: str) -> list[str]:
+    """Dots that are not thousands separators (3.1, 1.2.3): read as "titik"."""
+    out: list[str] = []
+    for i, group in enumerate(s.split(".")):
+        if i:
+            out.append(numbers.word("dot"))
+        out += numbers.integer(group)
+    return out
+
+
+# ---------------------------------------------------------------- main entry
+
+_CAPS_WORD = re.compile(f"(?<![{_L}{_MARK}])[A-Z\u00C0-\u00DE]{{2,}}(?![{_L}{_MARK}])")
+_ANY_WORD = re.compile(f"[{_L}]{{2,}}")
+
+
+def _shouting(text: str) -> bool:
+    """Mostly capitals (a shouted or heading text): then short all-caps words are read, not spelled.
+    Counted with two cheap scans so the main pass can stream."""
+    total = sum(1 for _ in _ANY_WORD.finditer(text))
+    caps = sum(1 for _ in _CAPS_WORD.finditer(text))
+    return total >= 4 and caps * 5 > total * 3
+
+
+def _name(c: str) -> str:
+    return f"U+{ord(c):04X}" if unicodedata.category(c)[0] in "CZ" else f"'{c}'"
+
+
+def normalize(text: str) -> Normalized:
+    """Tokens for ``text``; raises LafalInputError when it is empty or nothing in it can be spoken."""
+    if not isinstance(text, str):
+        raise LafalInputError("The text must be a string.")
+    if not text or text.isspace():
+        raise LafalInputError("The text is empty.")
+    shouting = _shouting(text)
+    number_cache: dict[tuple[str, str], tuple[str, ...]] = {}
+    tokens: list[Token] = []
+    bad: dict[str, None] = {}          # ordered set
+    has_word = False
+    for m in _pattern().finditer(text):
+        kind = m.lastgroup
+        start, end = m.span(kind)
+        if kind == "word" or kind == "redup":
+            if kind == "redup":
+                base = m["rbase"]
+                pieces, wbad = _word_pieces(base, shouting)
+                if len(pieces) == 1 and len(pieces[0][0]) > 1 and "-" not in pieces[0][0]:
+                    w = pieces[0][0]
+                    pieces = ((f"{w}-{w}{(m['rsuf'] or '').lower()}", 0, end - start),)
+                else:     # "B2": not a reduplication; the letter, then the number (and any suffix)
+                    pieces = pieces + ((numbers.word("2"), len(base), len(base) + 1),)
+                    if m["rsuf"]:
+                        pieces += ((m["rsuf"].lower(), len(base) + 1, end - start),)
+            else:
+                pieces, wbad = _word_pieces(m.group(), shouting)
+            for c in wbad:
+                bad[c] = None
+            for w, a, b in pieces:
+                tokens.append(Token("word", w, (start + a, start + b)))
+                has_word = True
+        elif kind == "initial":
+            tokens.append(Token("word", _letters()[m.group(kind).lower()], (start, end)))
+            has_word = True
+        elif kind == "abbr":
+            for w in _abbreviations()[1][m.group().lower()]:
+                tokens.append(Token("word", w, (start, end)))
+            has_word = True
+        elif kind in ("punct", "dash", "para"):
+            if not has_word:
+                continue                   # no pause before the first word
+            if kind == "punct":
+                p = m.group()
+                strength = "long" if any(c in _LONG for c in p) else "short"
+            elif kind == "dash":
+                p, strength = m.group(), "short"
+            else:
+                p, strength = "\n", "long"
+            last = tokens[-1]
+            if last.kind == "pause":       # collapse runs: "?!", ". . .", ",\n\n"
+                strength = "long" if "long" in (strength, last.strength) else "short"
+                text_ = last.text if kind == "para" else last.text + p
+                tokens[-1] = Token("pause", text_, (last.source[0], end), strength)
+            else:
+                tokens.append(Token("pause", p, (start, end), strength))
+        elif kind == "other":
+            c = m.group()
+            if c not in _SILENT and unicodedata.category(c) not in ("Mn", "Me", "Cf"):
+                bad[c] = None
+        else:
+            key = (kind, m.group())
+            spoken = number_cache.get(key)
+            if spoken is None:     # same kind and same characters always read the same
+                spoken = number_cache[key] = tuple(_number_words(m))
+            for w in spoken:
+                tokens.append(Token("word", w, (start, end)))
+            has_word = True
+    warnings: list[str] = []
+    names = [_name(c) for c in bad]
+    if names:
+        more = f", and {len(names) - _MAX_NAMED} more" if len(names) > _MAX_NAMED else ""
+        listed = ", ".join(names[:_MAX_NAMED]) + more
+        if not has_word:
+            raise LafalInputError(f"The text has nothing Lafal can speak: {listed} cannot be read aloud.")
+        warnings.append(f"skipped unspeakable characters: {listed}")
+    if not has_word:
+        raise LafalInputError("The text has nothing Lafal can speak: it holds only punctuation and signs.")
+    return Normalized(tokens, warnings)
