@@ -62,36 +62,42 @@ def analyze(text: str, rate: float = 1.0, lexicon: ELexicon | None = None) -> di
     words, pauses = [], []
     t = 0.0
     seen_word = False
+    dur_cache: dict[tuple[str, bool], list[list[float]]] = {}
     for idx, entry in enumerate(entries):
         if entry[0] == "pause":
             if not seen_word:
                 continue  # no pause before the first word
             end = t + durations.pause_seconds(entry[1], rate)
-            if pauses and abs(pauses[-1]["end"] - t) < 1e-9:
-                pauses[-1]["end"] = end   # consecutive pauses merge
+            if pauses and abs(pauses[-1]["end"] - round(t, ROUND)) < 1e-9:
+                pauses[-1]["end"] = round(end, ROUND)   # consecutive pauses merge
             else:
-                pauses.append({"start": t, "end": end})
+                pauses.append({"start": round(t, ROUND), "end": round(end, ROUND)})
             t = end
             continue
         seen_word = True
         _, tok, (resolved, sylls, _) = entry
         nxt = entries[idx + 1][0] if idx + 1 < len(entries) else "end"
-        secs = durations.word_durations([list(s[2]) for s in sylls], nxt != "word", rate)
-        w_start = t
+        key = (tok.text, nxt != "word")
+        secs = dur_cache.get(key)
+        if secs is None:
+            secs = dur_cache[key] = durations.word_durations([list(s[2]) for s in sylls], key[1], rate)
+        w_start = round(t, ROUND)
         syl_out = []
         for (shown, pattern, symbols), ds in zip(sylls, secs):
-            s_start = t
+            s_start = round(t, ROUND)
             ph_out = []
             for sym, d in zip(symbols, ds):
-                ph_out.append({"symbol": sym, "viseme": inv[sym].viseme, "start": t, "end": t + d})
+                a = round(t, ROUND)
                 t += d
-            syl_out.append({"text": shown, "pattern": pattern, "start": s_start, "end": t, "phonemes": ph_out})
+                ph_out.append({"symbol": sym, "viseme": inv[sym].viseme, "start": a, "end": round(t, ROUND)})
+            syl_out.append({"text": shown, "pattern": pattern, "start": s_start, "end": ph_out[-1]["end"],
+                            "phonemes": ph_out})
         words.append({"text": tok.text, "source": list(tok.source), "respelling": resolved,
-                      "start": w_start, "end": t, "syllables": syl_out})
-    result = {"text": text, "duration": t, "words": words, "pauses": pauses}
+                      "start": w_start, "end": syl_out[-1]["end"], "syllables": syl_out})
+    result = {"text": text, "duration": round(t, ROUND), "words": words, "pauses": pauses}
     if warnings:
         result["warnings"] = warnings
-    return round_times(result)
+    return result
 
 
 def round_times(analysis: dict) -> dict:
