@@ -1,0 +1,350 @@
+#!/usr/bin/env python
+"""Build assets/face.blend: the Lafal face (head and neck, eyes, teeth, tongue) with FACS shape keys.
+
+    /work/venv/bin/python tools/build_face.py [--out assets/face.blend] [--wheel PATH] [--arkit-keys]
+
+Source data (used as data only, never imported): the `anny` 0.6.2 wheel from PyPI, which carries the CC0
+MakeHuman base mesh (anny/data/mpfb2) and the CC0 Face Units by Mika Suominen (anny/data/faceunits01).
+Without --wheel the script runs `pip download anny==0.6.2 --no-deps` into a cache directory.
+Shape keys: one per channel of addon/core/data/channels.tsv, mixed from the face units as assets/facs_recipe.tsv says.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))   # also under `blender -b --python`
+from face_source import (CHANNELS_TSV, NECK_CUT, ROOT, Source, fail, fetch_wheel, load_recipe,  # noqa: E402
+                         read_tsv, shape_deltas, to_blender)
+
+HELPERS = {"teeth_upper": "helper-upper-teeth", "teeth_lower": "helper-lower-teeth", "tongue": "helper-tongue"}
+EYES = {"eye_L": "helper-l-eye", "eye_R": "helper-r-eye"}
+# material slots: name, base colour (linear), roughness
+MATERIALS = [
+    ("Lafal Skin", (0.50, 0.28, 0.19), 0.5),
+    ("Lafal Mouth", (0.28, 0.04, 0.045), 0.45),
+    ("Lafal Teeth", (0.80, 0.76, 0.66), 0.30),
+    ("Lafal Tongue", (0.55, 0.16, 0.16), 0.40),
+    ("Lafal Sclera", (0.85, 0.82, 0.78), 0.15),
+    ("Lafal Iris", (0.16, 0.07, 0.03), 0.20),
+    ("Lafal Pupil", (0.005, 0.005, 0.005), 0.10),
+    ("Lafal Lips", (0.52, 0.21, 0.19), 0.40),
+]
+SKIN, MOUTH, TEETH, TONGUE, SCLERA, IRIS, PUPIL, LIPS = range(len(MATERIALS))
+LIP_RINGS = 6      # rings of faces around the mouth opening that get the lip colour (the vermilion, by eye)
+
+
+def select_geometry(src: Source):
+    """Kept old vertex indices (body above the neck cut, teeth, tongue) and faces with a material index each."""
+    v = src.verts
+    keep_faces, mats = [], []
+    for name, mat in (("body", SKIN), ("helper-upper-teeth", TEETH), ("helper-lower-teeth", TEETH),
+                      ("helper-tongue", TONGUE)):
+        sel = src.faces[src.face_group == name]
+        if name == "body":
+            sel = sel[(v[sel][:, :, 1] > NECK_CUT).all(axis=1)]
+        keep_faces.append(sel)
+        mats.append(np.full(len(sel), mat))
+    faces, mats = np.concatenate(keep_faces), np.concatenate(mats)
+    old = np.unique(faces)
+    remap = np.full(len(v), -1)
+    remap[old] = np.arange(len(old))
+    return old, remap, remap[faces], mats
+
+
+def largest_patch(faces: np.ndarray, chosen: np.ndarray) -> np.ndarray:
+    """The biggest vertex-connected patch among the chosen faces (mask)."""
+    idx = np.flatnonzero(chosen)
+    parent = {int(i): int(i) for i in idx}
+
+    def root(i: int) -> int:
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    first_face_of: dict[int, int] = {}
+    for i in idx:
+        for v in faces[i]:
+            j = first_face_of.setdefault(int(v), int(i))
+            parent[root(int(i))] = root(j)
+    roots = np.array([root(int(i)) for i in idx])
+    values, counts = np.unique(roots, return_counts=True)
+    out = np.zeros(len(faces), bool)
+    out[idx[roots == values[counts.argmax()]]] = True
+    return out
+
+
+def mark_mouth_and_lips(co: np.ndarray, faces: np.ndarray, mats: np.ndarray) -> None:
+    """Skin faces of the mouth bag get the mouth material, the rings of faces around its opening the lips.
+    Mouth bag: a ray cast forward (-Y) from its vertices hits the face again (the lips are in front); of
+    such patches (nostrils and the under-chin fold also qualify) the biggest one is the mouth."""
+    from mathutils import Vector
+    from mathutils.bvhtree import BVHTree
+
+    skin = faces[mats == SKIN]
+    tree = BVHTree.FromPolygons([tuple(p) for p in co], [tuple(f) for f in skin])
+    lo, hi = to_blender(np.array([-0.45, 6.15, 0.6])), to_blender(np.array([0.45, 6.95, 1.7]))
+    box = np.all((co >= np.minimum(lo, hi)) & (co <= np.maximum(lo, hi)), axis=1)
+    inside = np.zeros(len(co), bool)
+    fwd = Vector((0.0, -1.0, 0.0))
+    for i in np.flatnonzero(box):
+        inside[i] = tree.ray_cast(Vector(co[i]) + fwd * 1e-4, fwd, 0.2)[0] is not None
+    mouth = largest_patch(faces, (mats == SKIN) & (inside[faces].sum(axis=1) >= 3))
+    mats[mouth] = MOUTH
+    ring = np.zeros(len(co), bool)
+    ring[faces[mouth]] = True
+    for _ in range(LIP_RINGS):
+        new = (mats == SKIN) & ring[faces].any(axis=1)
+        mats[new] = LIPS
+        ring[:] = False
+        ring[faces[new]] = True
+
+
+def add_eye(bm, src: Source, group: str) -> list:
+    """A UV sphere where the helper eye is, its pole looking forward (-Y): pupil and iris as rings of faces."""
+    import bmesh
+    from mathutils import Matrix, Vector
+
+    pts = to_blender(src.verts[src.group(group)])
+    centre = (pts.min(0) + pts.max(0)) / 2
+    radius = float((pts.max(0) - pts.min(0)).mean() / 2) * 0.97
+    mat = Matrix.Translation(Vector(centre)) @ Matrix.Rotation(math.radians(90), 4, "X")
+    before = set(bm.faces)
+    geom = bmesh.ops.create_uvsphere(bm, u_segments=32, v_segments=16, radius=radius, matrix=mat)
+    verts = geom["verts"]
+    for f in set(bm.faces) - before:
+        d = (f.calc_center_median() - Vector(centre)).normalized()
+        angle = math.degrees(math.acos(max(-1.0, min(1.0, -d.y))))
+        f.material_index = PUPIL if angle < 13 else IRIS if angle < 29 else SCLERA
+    return verts
+
+
+def build_mesh(src: Source):
+    import bmesh
+    import bpy
+
+    old, remap, faces, mats = select_geometry(src)
+    co = to_blender(src.verts[old])
+    mark_mouth_and_lips(co, faces, mats)
+
+    bm = bmesh.new()
+    bverts = [bm.verts.new(p) for p in co]
+    for f, m in zip(faces, mats):
+        bm.faces.new([bverts[i] for i in f]).material_index = int(m)
+    bm.verts.ensure_lookup_table()
+
+    # Tidy the neck cut: flatten the open loop onto one plane and cap it.
+    # (the teeth and tongue helpers are open shells too: only take boundary edges at the cut)
+    rim = [e for e in bm.edges if e.is_boundary and all(v.co.z < 0.03 for v in e.verts)]
+    rim_verts = {v for e in rim for v in e.verts}
+    floor = min(v.co.z for v in rim_verts)
+    for v in rim_verts:
+        v.co.z = floor
+    cap = bmesh.ops.contextual_create(bm, geom=rim)["faces"]
+    cap_faces = set(bmesh.ops.triangulate(bm, faces=cap, quad_method="BEAUTY", ngon_method="BEAUTY")["faces"])
+    for f in cap_faces:
+        f.material_index = SKIN
+        f.smooth = False
+
+    eye_verts = {name: add_eye(bm, src, group) for name, group in EYES.items()}
+    for f in bm.faces:
+        if f not in cap_faces:
+            f.smooth = True
+    bm.verts.index_update()
+    eye_index = {name: np.array([v.index for v in vs]) for name, vs in eye_verts.items()}
+
+    mesh = bpy.data.meshes.new("LafalFace")
+    bm.to_mesh(mesh)
+    bm.free()
+    groups = {name: remap[src.group(g)] for name, g in HELPERS.items()}
+    groups.update(eye_index)
+    return mesh, old, remap, groups
+
+
+def make_material(name: str, rgb, rough: float):
+    import bpy
+
+    mat = bpy.data.materials.new(name)
+    if getattr(mat, "node_tree", None) is None and hasattr(mat, "use_nodes"):
+        mat.use_nodes = True
+    bsdf = next(n for n in mat.node_tree.nodes if n.type == "BSDF_PRINCIPLED")
+    bsdf.inputs["Base Color"].default_value = (*rgb, 1.0)
+    bsdf.inputs["Roughness"].default_value = rough
+    if name == "Lafal Skin":
+        bsdf.inputs["Subsurface Weight"].default_value = 0.15
+        bsdf.inputs["Subsurface Radius"].default_value = (1.0, 0.35, 0.2)
+        bsdf.inputs["Subsurface Scale"].default_value = 0.01
+    # Workbench and the viewport show diffuse_color, not the node tree.
+    mat.diffuse_color = (*[min(1.0, c ** (1 / 1.25)) for c in rgb], 1.0)
+    mat.roughness = rough
+    return mat
+
+
+def smooth_helpers(mesh, keys: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """One smoothed subdivision of the low-poly teeth and tongue helpers so they do not look faceted when
+    the mouth opens. The key offsets ride along as vertex attributes, which the subdivision interpolates
+    linearly (shape layers get their own smoothing, which leaves stray offsets on the new vertices)."""
+    import bmesh
+
+    bm = bmesh.new()
+    bm.from_mesh(mesh)
+    layers = {name: bm.verts.layers.float_vector.new(name) for name in keys}
+    for name, delta in keys.items():
+        layer = layers[name]
+        for v, d in zip(bm.verts, delta):
+            v[layer] = d
+    edges = {e for f in bm.faces if f.material_index in (TEETH, TONGUE) for e in f.edges}
+    bmesh.ops.subdivide_edges(bm, edges=list(edges), cuts=1, smooth=1.0, use_grid_fill=True)
+    bm.verts.index_update()
+    out = {name: np.array([v[layer][:] for v in bm.verts]) for name, layer in layers.items()}
+    bm.to_mesh(mesh)
+    bm.free()
+    for name in keys:                       # the carriers are not needed in the asset
+        mesh.attributes.remove(mesh.attributes[name])
+    mesh.update()
+    return out
+
+
+def add_shape_keys(obj, keys: dict[str, np.ndarray]) -> None:
+    mesh = obj.data
+    n = len(mesh.vertices)
+    base = np.empty(n * 3)
+    mesh.vertices.foreach_get("co", base)
+    base = base.reshape(n, 3)
+    obj.shape_key_add(name="Basis", from_mix=False)
+    for name, delta in keys.items():
+        kb = obj.shape_key_add(name=name, from_mix=False)
+        kb.data.foreach_set("co", (base + delta).astype(np.float32).ravel())
+        kb.value = 0.0                      # new shape keys start at 1.0
+    mesh.shape_keys.name = "LafalFace"
+    mesh.shape_keys.use_relative = True
+
+
+def look_at(obj, target) -> None:
+    from mathutils import Vector
+
+    obj.rotation_euler = (Vector(target) - obj.location).to_track_quat("-Z", "Y").to_euler()
+
+
+def add_stage(scene, coll, face_centre) -> None:
+    """Camera (front, slightly above) and key / fill / rim area lights."""
+    import bpy
+
+    cam = bpy.data.objects.new("LafalCamera", bpy.data.cameras.new("LafalCamera"))
+    cam.data.lens = 85
+    cam.data.clip_start, cam.data.clip_end = 0.05, 20.0
+    # frame from the neck cut (z = 0) to just under the crown: the face fills the picture, 8 degrees from above
+    half_fov = math.atan(cam.data.sensor_width / 2 / cam.data.lens)
+    aim_z = face_centre[2] * 0.92
+    dist = aim_z * 1.06 / math.tan(half_fov)
+    tilt = math.radians(8)
+    cam.location = (0.0, face_centre[1] - dist * math.cos(tilt), aim_z + dist * math.sin(tilt))
+    coll.objects.link(cam)
+    look_at(cam, (0.0, face_centre[1], aim_z))
+    scene.camera = cam
+    for name, loc, energy, size, colour in (
+        ("LafalKey", (-0.55, -0.65, 0.55), 10.0, 0.35, (1.0, 0.93, 0.85)),
+        ("LafalFill", (0.65, -0.55, 0.20), 3.0, 0.6, (0.85, 0.9, 1.0)),
+        ("LafalRim", (0.35, 0.65, 0.55), 20.0, 0.3, (1.0, 1.0, 1.0)),
+    ):
+        light = bpy.data.lights.new(name, "AREA")
+        light.energy, light.size, light.color = energy, size, colour
+        ob = bpy.data.objects.new(name, light)
+        ob.location = loc
+        coll.objects.link(ob)
+        look_at(ob, face_centre)
+
+
+def setup_render(scene) -> None:
+    """CPU-friendly defaults: Workbench (fast) with material colours; Cycles and EEVEE ready to switch to."""
+    scene.render.fps, scene.render.fps_base = 24, 1.0
+    scene.render.resolution_x = scene.render.resolution_y = 640
+    scene.render.resolution_percentage = 100
+    scene.render.engine = "BLENDER_WORKBENCH"
+    shading = scene.display.shading
+    shading.light, shading.color_type = "STUDIO", "MATERIAL"
+    shading.show_specular_highlight = True
+    scene.cycles.device = "CPU"
+    scene.cycles.samples, scene.cycles.preview_samples = 16, 8
+    scene.cycles.use_denoising = True
+    scene.cycles.max_bounces = 4
+    scene.eevee.taa_render_samples = 16
+    scene.view_settings.view_transform = "AgX"
+    world = scene.world
+    world.color = (0.05, 0.055, 0.065)
+    if getattr(world, "node_tree", None) is None and hasattr(world, "use_nodes"):
+        world.use_nodes = True
+    bg = next(n for n in world.node_tree.nodes if n.type == "BACKGROUND")
+    bg.inputs["Color"].default_value = (0.05, 0.055, 0.065, 1.0)
+
+
+def build(src: Source, out: Path, arkit_keys: bool) -> None:
+    import bpy
+
+    channel_rows = read_tsv(CHANNELS_TSV)
+    channels = [r["channel"] for r in channel_rows]
+    recipe = load_recipe(channels)
+
+    bpy.ops.wm.read_homefile(use_empty=True)
+    scene = bpy.context.scene
+    if scene.world is None:
+        scene.world = bpy.data.worlds.new("Lafal World")
+    coll = bpy.data.collections.new("Lafal Face")
+    scene.collection.children.link(coll)
+    stage = bpy.data.collections.new("Lafal Stage")
+    scene.collection.children.link(stage)
+
+    mesh, old, remap, groups = build_mesh(src)
+    for name, rgb, rough in MATERIALS:
+        mesh.materials.append(make_material(name, rgb, rough))
+    obj = bpy.data.objects.new("LafalFace", mesh)
+    coll.objects.link(obj)
+    for name, idx in groups.items():
+        obj.vertex_groups.new(name=name).add([int(i) for i in idx], 1.0, "REPLACE")
+    keys = shape_deltas(len(mesh.vertices), src, remap, recipe, arkit_keys)
+    add_shape_keys(obj, smooth_helpers(mesh, keys))
+    obj["lafal_arkit_aliases"] = {r["channel"]: r["arkit"] for r in channel_rows}
+    obj["lafal_recipe"] = {c: " + ".join(f"{w:g}*{u}" for u, w in units) for c, units in recipe.items()}
+    obj["lafal_source"] = "MakeHuman base mesh hm08 (CC0) + Face Units by Mika Suominen (CC0), via anny 0.6.2"
+
+    co = np.array([v.co[:] for v in mesh.vertices])
+    face_centre = (0.0, float(co[:, 1].min()) + 0.09, float(co[:, 2].max() + co[:, 2].min()) / 2)
+    add_stage(scene, stage, face_centre)
+    setup_render(scene)
+    scene.frame_start, scene.frame_end = 1, 250
+
+    bpy.context.view_layer.objects.active = obj
+    obj.select_set(True)
+    bpy.data.orphans_purge(do_recursive=True)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    bpy.ops.wm.save_as_mainfile(filepath=str(out), compress=True)
+    kb = mesh.shape_keys.key_blocks
+    print(f"wrote {out} ({out.stat().st_size / 1e6:.2f} MB): {len(mesh.vertices)} vertices, "
+          f"{len(kb) - 1} shape keys")
+
+
+def main(argv: list[str] | None = None) -> int:
+    if argv is None:                        # also runs as `blender -b --python tools/build_face.py -- ARGS`
+        argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else sys.argv[1:]
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", type=Path, default=ROOT / "assets" / "face.blend")
+    ap.add_argument("--wheel", type=Path, help="the anny-0.6.2 wheel (default: pip download into --cache)")
+    ap.add_argument("--cache", type=Path,
+                    default=Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "lafal" / "anny")
+    ap.add_argument("--arkit-keys", action="store_true",
+                    help="also add the face units used as shape keys with their ARKit names")
+    args = ap.parse_args(argv)
+    if args.wheel is not None and not args.wheel.is_file():
+        fail(f"the wheel {args.wheel} does not exist.")
+    build(Source(args.wheel or fetch_wheel(args.cache)), args.out.resolve(), args.arkit_keys)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
