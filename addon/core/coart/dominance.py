@@ -1,0 +1,108 @@
+"""Pass 3 — dominance blending per channel (Cohen–Massaro), sampled at integer frames.
+
+Each segment s has a target T_s (per channel) and a dominance D_s(t) = alpha * exp(-theta * d(t)^c), where d is the
+distance (mouth time) from the segment's core: the middle CORE (80 %) of a phoneme, the whole interval of a rest/hold
+segment (so a long pause is rest throughout) or of a p/b/m/f/v (so the lips get there before the constraint). theta differs before/after the core. A channel's value is
+sum(D*T)/sum(D). alpha/theta/c come per class and channel from dominance.tsv, so jaw and lips are separate axes and
+the rounding of u spreads over t while p/b/m keep their own lips.
+"""
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+
+from .. import phonemes, tables
+from ..errors import LafalDataError
+from . import targets
+
+CORE = 0.8        # fraction of a phoneme around its centre where its dominance is full
+EPS = 1e-3        # dominance below EPS*alpha is cut (and subtracted, so the cut is continuous)
+CHUNK = 4000      # segments per numpy batch (bounds memory for long dialogue)
+
+
+@functools.lru_cache(maxsize=None)
+def _rows() -> dict[str, list[tuple[list[int], tuple[float, float, float, float]]]]:
+    by_unit: dict[str, list] = {}
+    names, ax = targets.channels(), targets.axes()
+    for r in tables.load("dominance"):
+        group = r["channels"]
+        if group in ("lips", "jaw", "tongue"):
+            idx = [j for j, a in enumerate(ax) if a == group]
+        else:
+            idx = [targets.channel_index(group)]
+        try:
+            vals = tuple(float(r[k]) for k in ("alpha", "theta_before", "theta_after", "c"))
+        except ValueError:
+            raise LafalDataError(f"dominance.tsv row {r['unit']} {group}: alpha, thetas and c must be numbers.") from None
+        if vals[0] <= 0 or vals[1] <= 0 or vals[2] <= 0 or vals[3] <= 0:
+            raise LafalDataError(f"dominance.tsv row {r['unit']} {group}: values must be positive.")
+        by_unit.setdefault(r["unit"], []).append((idx, vals))
+    del names
+    return by_unit
+
+
+@functools.lru_cache(maxsize=None)
+def params(symbol: str) -> np.ndarray:
+    """(4, n_channels): alpha, theta_before, theta_after, c for a phoneme (class rows, then phoneme rows)."""
+    n = len(targets.channels())
+    out = np.full((4, n), np.nan)
+    cls = str(phonemes.viseme_of(symbol))
+    for unit in (cls, symbol):
+        for idx, vals in _rows().get(unit, []):
+            out[:, idx] = np.array(vals)[:, None]
+    if np.isnan(out).any():
+        raise LafalDataError(f"dominance.tsv leaves some channel without dominance for {symbol!r} (class {cls}).")
+    out.setflags(write=False)
+    return out
+
+
+def blend(segs, frames: np.ndarray, start_frame: float, fps: float, controls, seg_targets: np.ndarray):
+    """Per-frame channel values (n_frames, C) and ten-class weights (n_frames, 10).
+
+    ``segs``: list of Segment (mouth time), ``seg_targets``: (n_segs, C) scaled targets.
+    """
+    n_f, n_c = len(frames), seg_targets.shape[1]
+    t_f = (frames - start_frame) / fps
+    P = np.stack([params(s.unit) for s in segs])            # (S, 4, C)
+    alpha = P[:, 0]
+    th_b, th_a = P[:, 1] * controls.theta_gain, P[:, 2] * controls.theta_gain
+    cexp = P[:, 3]
+    start = np.array([s.start for s in segs])
+    end = np.array([s.end for s in segs])
+    # rest/hold and p/b/m/f/v are full across their interval; other phonemes over their middle CORE fraction
+    plateau = np.array([s.kind in ("rest", "hold") or s.constrained for s in segs])
+    mid = 0.5 * (start + end)
+    half = np.where(plateau, 0.5 * (end - start), 0.5 * CORE * (end - start))
+    core_lo, core_hi = mid - half, mid + half
+    # window: where exp(-theta d^c) >= EPS for the slowest channel
+    reach = (np.log(1 / EPS) / np.minimum(th_b, th_a).min(axis=1)) ** (1 / cexp.min(axis=1))
+    lo = np.clip(np.ceil((core_lo - reach) * fps + start_frame - frames[0]), 0, n_f).astype(np.int64)
+    hi = np.clip(np.floor((core_hi + reach) * fps + start_frame - frames[0]) + 1, 0, n_f).astype(np.int64)
+    num = np.zeros((n_f, n_c))
+    den = np.zeros((n_f, n_c))
+    cls_w = np.zeros(n_f * 10)
+    vis = np.array([s.viseme for s in segs])
+    all_c1 = bool(np.all(cexp == 1.0))
+    for a in range(0, len(segs), CHUNK):
+        b = min(a + CHUNK, len(segs))
+        counts = hi[a:b] - lo[a:b]
+        counts = np.maximum(counts, 0)
+        seg = np.repeat(np.arange(a, b), counts)
+        offs = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+        fi = lo[seg] + offs
+        t = t_f[fi]
+        before = t < core_lo[seg]
+        d = np.where(before, core_lo[seg] - t, np.maximum(t - core_hi[seg], 0.0))[:, None]
+        theta = np.where(before[:, None], th_b[seg], th_a[seg])
+        dc = d if all_c1 else d ** cexp[seg]
+        D = alpha[seg] * np.maximum(np.exp(-theta * dc) - EPS, 0.0)       # (pairs, C)
+        DT = D * seg_targets[seg]
+        for j in range(n_c):
+            num[:, j] += np.bincount(fi, weights=DT[:, j], minlength=n_f)
+            den[:, j] += np.bincount(fi, weights=D[:, j], minlength=n_f)
+        cls_w += np.bincount(fi * 10 + vis[seg], weights=D.mean(axis=1), minlength=n_f * 10)
+    values = num / np.maximum(den, 1e-300)
+    cls_w = cls_w.reshape(n_f, 10)
+    cls_w /= np.maximum(cls_w.sum(axis=1, keepdims=True), 1e-300)
+    return values, cls_w

@@ -1,0 +1,190 @@
+"""The lip-sync report: what a viewer would notice, measured on the curves of an ANIMATION dict.
+
+Curves are evaluated at integer frames as Blender draws them (auto-clamped Bézier through the keys, keys.evaluate).
+* closure hit rate: p/b/m whose closure rules (constraints.tsv) hold on at least one integer frame of the sound
+  interval (the nearest frame for a phoneme shorter than a frame); the same for f/v and their labiodental target;
+* holds: on every channel, the significant extrema (swing >= SWING x intensity to both neighbouring extrema) and
+  their hold = width at half the smaller swing; shortest hold, and flickers = moments (channels within a frame of
+  each other count once) with a hold shorter than FLICKER x min_hold;
+* largest per-frame change of any channel; lead: the setting, and the measured mean time from the first closed frame
+  to the sound start of p/b/m; long pauses that reach rest, short pauses that hold.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import LafalInputError
+from . import constraints, keys, targets, timings
+from .controls import Controls, make_controls
+
+SWING = 0.1     # a change smaller than this (times intensity) is not a shape
+FLICKER = 0.75  # a hold shorter than this fraction of min_hold is a flicker
+TOL = 0.005     # closure / target check tolerance
+
+
+def _controls(animation) -> Controls:
+    raw = animation.get("controls") or {}
+    return make_controls(**{k: v for k, v in raw.items() if k in Controls.__dataclass_fields__})
+
+
+def sample(animation: dict):
+    """(frames, values (n, C)) at integer frames over the animation's range."""
+    chans = animation.get("channels")
+    if not isinstance(chans, dict) or not chans:
+        raise LafalInputError("The animation has no \"channels\"; expected the JSON of animate.")
+    names = targets.channels()
+    lo, hi = math.inf, -math.inf
+    parsed = {}
+    for name, kl in chans.items():
+        try:
+            arr = np.asarray(kl, dtype=float).reshape(-1, 2)
+        except (TypeError, ValueError):
+            raise LafalInputError(f"The channel {name} must be a list of [frame, value] pairs.") from None
+        if len(arr) == 0 or not np.all(np.isfinite(arr)) or np.any(np.diff(arr[:, 0]) <= 0):
+            raise LafalInputError(f"The channel {name} needs keys with increasing frames and finite values.")
+        parsed[name] = arr
+        lo, hi = min(lo, arr[0, 0]), max(hi, arr[-1, 0])
+    frames = np.arange(math.floor(lo), math.ceil(hi) + 1)
+    values = np.zeros((len(frames), len(names)))
+    for j, name in enumerate(names):
+        if name in parsed:
+            values[:, j] = keys.evaluate(parsed[name][:, 0], parsed[name][:, 1], frames, "bezier")
+    return frames, values
+
+
+def _holds(y: np.ndarray, swing: float) -> list[tuple[float, int]]:
+    """(hold width in frames, frame index) of the significant extrema of y (zig-zag with hysteresis ``swing``)."""
+    piv = []  # alternating significant extrema (index)
+    direction, ext = 0, 0
+    for i in range(1, len(y)):
+        if direction >= 0 and y[i] >= y[ext] or direction <= 0 and y[i] <= y[ext]:
+            if direction == 0 and abs(y[i] - y[0]) < swing:
+                continue
+            ext = i if (direction != 0 or abs(y[i] - y[0]) >= swing) else ext
+            if direction == 0:
+                direction = 1 if y[i] > y[0] else -1
+                piv.append(0)
+            continue
+        if abs(y[i] - y[ext]) >= swing:
+            piv.append(ext)
+            direction, ext = -direction, i
+    out = []
+    for a, k, b in zip(piv, piv[1:], piv[2:]):
+        prom = min(abs(y[k] - y[a]), abs(y[k] - y[b]))
+        level = y[k] - math.copysign(prom / 2, y[k] - y[a])
+        sgn = 1 if y[k] > y[a] else -1
+        left = k
+        while left > a and sgn * (y[left - 1] - level) > 0:
+            left -= 1
+        right = k
+        while right < b and sgn * (y[right + 1] - level) > 0:
+            right += 1
+        # interpolate the half-level crossings
+        fl = (left - (sgn * (y[left] - level)) / max(sgn * (y[left] - y[left - 1]), 1e-12)) if left > a else left
+        fr = (right + (sgn * (y[right] - level)) / max(sgn * (y[right] - y[right + 1]), 1e-12)) if right < b else right
+        out.append((fr - fl, k))
+    return out
+
+
+def report(animation: dict, analysis: dict | None = None) -> dict:
+    if not isinstance(animation, dict):
+        raise LafalInputError("The animation must be a JSON object (the output of animate).")
+    try:
+        fps = float(animation["fps"])
+        start_frame = float(animation["start_frame"])
+    except (KeyError, TypeError, ValueError):
+        raise LafalInputError("The animation needs numeric \"fps\" and \"start_frame\".") from None
+    c = _controls(animation)
+    frames, V = sample(animation)
+    names = targets.channels()
+    if analysis is not None:
+        ph = [(p.symbol, p.viseme, start_frame + p.start * fps, start_frame + p.end * fps)
+              for p in timings.read(analysis)]
+    else:
+        ph = [(p["symbol"], int(p["viseme"]), float(p["start_frame"]), float(p["end_frame"]))
+              for p in animation.get("phonemes", [])]
+    rl = constraints.rules()
+    counts = {k: [0, 0] for k in rl}
+    leads, misses = [], []
+    for sym, vis, s_f, e_f in ph:
+        if vis not in rl:
+            continue
+        tgt = targets.scale(targets.phoneme_target(sym), c)
+        cand = [f for f in constraints.candidate_frames(s_f, e_f) if frames[0] <= f <= frames[-1]]
+        idx = np.array(cand, dtype=int) - int(frames[0])
+        ok = constraints.satisfied(V[idx], tgt, rl[vis][1], TOL) if len(idx) else np.zeros(0, bool)
+        counts[vis][0] += 1
+        if ok.any():
+            counts[vis][1] += 1
+            if vis == 2:
+                k = int(idx[np.argmax(ok)])
+                while k > 0 and constraints.satisfied(V[k - 1:k], tgt, rl[vis][1], TOL)[0]:
+                    k -= 1
+                leads.append((s_f - frames[k]) / fps * 1000)
+        else:
+            misses.append(f"{sym}@{s_f:.1f}")
+    holds = []
+    for j, name in enumerate(names):
+        for w, k in _holds(V[:, j], SWING * c.intensity):
+            holds.append((w, name, int(frames[k])))
+    min_hold_f = c.effective_min_hold * fps
+    flickers = sorted((h for h in holds if h[0] < FLICKER * min_hold_f), key=lambda h: h[2])
+    # one flicker per moment: short holds on several channels within a frame of each other are one shape
+    events = [h for k, h in enumerate(flickers) if k == 0 or h[2] - flickers[k - 1][2] > 1]
+    shortest = min(holds) if holds else None
+    d = np.abs(np.diff(V, axis=0)) if len(V) > 1 else np.zeros((1, len(names)))
+    fi, cj = np.unravel_index(int(np.argmax(d)), d.shape)
+    rest = np.all(V <= 1e-3, axis=1)
+    long_p, long_ok, short_p, short_ok = 0, 0, 0, 0
+    for (_, _, _, e0), (_, _, s1, _) in zip(ph, ph[1:]):
+        if s1 - e0 <= 1e-6:
+            continue
+        inside = (frames > e0) & (frames < s1)
+        if (s1 - e0) / fps > c.rest_pause:
+            long_p += 1
+            long_ok += bool(rest[inside].any())
+        else:
+            short_p += 1
+            short_ok += not bool(rest[inside].any())
+    rate = lambda k: (counts[k][1] / counts[k][0]) if counts[k][0] else None  # noqa: E731
+    return {
+        "fps": fps, "frames": int(len(frames)), "phonemes": len(ph),
+        "bilabials": counts[2][0], "bilabial_closure_rate": rate(2),
+        "labiodentals": counts[8][0], "labiodental_rate": rate(8), "misses": misses,
+        "shortest_hold_frames": round(shortest[0], 2) if shortest else None,
+        "shortest_hold_ms": round(shortest[0] / fps * 1000, 1) if shortest else None,
+        "shortest_hold_at": f"{shortest[1]}@{shortest[2]}" if shortest else None,
+        "flicker_count": len(events), "flicker_threshold_ms": round(FLICKER * c.effective_min_hold * 1000, 1),
+        "flickers": [f"{n}@{f} ({w:.2f} frames)" for w, n, f in flickers[:20]],
+        "largest_change": round(float(d[fi, cj]), 4), "largest_change_at": f"{names[cj]}@{int(frames[fi])}",
+        "lead_ms_setting": round(c.anticipation * 1000, 1),
+        "closure_lead_ms_measured": round(float(np.mean(leads)), 1) if leads else None,
+        "long_pauses": long_p, "long_pauses_at_rest": long_ok, "short_pauses": short_p, "short_pauses_held": short_ok,
+        "keys": int(sum(len(v) for v in animation["channels"].values())),
+    }
+
+
+def format_report(rep: dict) -> str:
+    pct = lambda r: "n/a (none in the text)" if r is None else f"{100 * r:.0f} %"  # noqa: E731
+    lines = [
+        f"Lip-sync report — {rep['phonemes']} phonemes, {rep['frames']} frames at {rep['fps']:g} fps, {rep['keys']} keys",
+        f"  lips close on p/b/m:        {pct(rep['bilabial_closure_rate'])} of {rep['bilabials']}",
+        f"  lip to teeth on f/v:        {pct(rep['labiodental_rate'])} of {rep['labiodentals']}",
+    ]
+    if rep["misses"]:
+        lines.append(f"    missed: {', '.join(rep['misses'][:10])}")
+    if rep["shortest_hold_frames"] is not None:
+        lines.append(f"  shortest hold of a shape:   {rep['shortest_hold_frames']:.2f} frames "
+                     f"({rep['shortest_hold_ms']:.0f} ms, {rep['shortest_hold_at']})")
+    lines += [
+        f"  flickers (< {rep['flicker_threshold_ms']:.0f} ms):        {rep['flicker_count']}",
+        f"  largest change per frame:   {rep['largest_change']:.2f} ({rep['largest_change_at']})",
+        f"  mouth leads the sound by:   {rep['lead_ms_setting']:.0f} ms (setting); lips close "
+        + ("n/a" if rep["closure_lead_ms_measured"] is None else f"{rep['closure_lead_ms_measured']:.0f} ms")
+        + " before p/b/m on average",
+        f"  pauses:                     {rep['long_pauses_at_rest']}/{rep['long_pauses']} long ones at rest, "
+        f"{rep['short_pauses_held']}/{rep['short_pauses']} short ones held",
+    ]
+    return "\n".join(lines)

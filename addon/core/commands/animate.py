@@ -1,0 +1,85 @@
+"""Text or timings → lip-sync curves on the FACS channels (the ANIMATION JSON)."""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from ..errors import LafalInputError
+from .textinput import add_text_arguments, print_warnings, read_texts
+
+
+def add_control_arguments(parser: argparse.ArgumentParser) -> None:
+    """Inputs and controls shared by `animate` and `report`."""
+    add_text_arguments(parser)
+    parser.add_argument("--timings", metavar="FILE.json",
+                        help="ANALYSIS JSON (from `analyze --json` or an aligned recording) instead of a text")
+    parser.add_argument("--rate", type=float, default=1.0, help="speaking rate for text input (1.0 normal)")
+    parser.add_argument("--fps", type=float, default=24.0, help="frames per second (any, e.g. 23.976; default 24)")
+    parser.add_argument("--start-frame", type=int, default=1, help="frame of the first sound (default 1)")
+    g = parser.add_argument_group("controls")
+    g.add_argument("--intensity", type=float, help="overall strength, every value in [0, intensity] (default 1)")
+    g.add_argument("--jaw", type=float, help="jaw amount, gain on AU26/AU27 (default 1)")
+    g.add_argument("--lips", type=float, help="lip amount, gain on the lip channels (default 1)")
+    g.add_argument("--smoothing", type=float, help="0 crisp .. 1 soft transitions (default 0.5)")
+    g.add_argument("--anticipation", type=float, help="seconds the mouth leads the sound (default 0.04)")
+    g.add_argument("--min-hold", type=float, help="seconds, shortest shape (default 0.083 = 2 frames at 24 fps)")
+    g.add_argument("--style", choices=("natural", "clear"), help="clear = hyper-articulated, for teaching")
+    g.add_argument("--tolerance", type=float, help="largest key simplification error (default 0.02)")
+
+
+def controls_of(args: argparse.Namespace) -> dict:
+    return {"intensity": args.intensity, "jaw": args.jaw, "lips": args.lips, "smoothing": args.smoothing,
+            "anticipation": args.anticipation, "min_hold": args.min_hold, "style": args.style,
+            "tolerance": args.tolerance}
+
+
+def load_json(path: str, what: str):
+    try:
+        if path == "-":
+            return json.load(sys.stdin)
+        with open(path, encoding="utf-8") as fh:
+            return json.load(fh)
+    except OSError as exc:
+        raise LafalInputError(f"Cannot read the {what} file {path}: {exc.strerror or exc}.") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise LafalInputError(f"The {what} file {path} is not valid JSON ({exc}).") from None
+
+
+def analyses(args: argparse.Namespace) -> list[dict]:
+    """The ANALYSIS dicts to animate: from --timings, or analyze() of each text."""
+    if args.timings:
+        if args.text not in (None,) or args.file:
+            raise LafalInputError("Give either --timings or a text, not both.")
+        data = load_json(args.timings, "timings")
+        return data if isinstance(data, list) else [data]
+    from ..analyze import analyze
+    out = []
+    for text in read_texts(args):
+        result = analyze(text, rate=args.rate)
+        print_warnings(result)
+        out.append(result)
+    return out
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    add_control_arguments(parser)
+    parser.add_argument("--json", action="store_true", help="print the ANIMATION JSON (one document per line)")
+
+
+def _human(anim: dict) -> str:
+    ch = anim["channels"]
+    lines = [f"{len(anim['phonemes'])} phonemes, frames {anim['frames'][0]['frame']}–{anim['frames'][-1]['frame']} "
+             f"at {anim['fps']} fps, {sum(len(v) for v in ch.values())} keys"]
+    for name, keys in ch.items():
+        peak = max(v for _, v in keys)
+        lines.append(f"  {name:<24} {len(keys):4d} keys, peak {peak:.2f}")
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..coart import animate
+    for analysis in analyses(args):
+        anim = animate(analysis, fps=args.fps, start_frame=args.start_frame, **controls_of(args))
+        print(json.dumps(anim, ensure_ascii=False, separators=(",", ":")) if args.json else _human(anim))
+    return 0

@@ -1,0 +1,87 @@
+"""Benchmark: co-articulation curves for one hour of dialogue (~9,000 words) — target < 2 s.
+
+The analysis is the paper's ten Table-5 sentences (analyze) concatenated with 0.5 s pauses until ~9,000 words.
+Baseline, measured in the same process: a naive pure-Python per-frame loop (every frame x every segment x every
+channel, the textbook Cohen–Massaro sum) on a sample, extrapolated to the hour.
+Run: python benchmarks/bench_coart.py
+"""
+from __future__ import annotations
+
+import math
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from addon.core.analyze import analyze  # noqa: E402
+from addon.core.coart import animate, make_controls, run_passes  # noqa: E402
+from addon.core.coart import dominance, targets  # noqa: E402
+
+SENTENCES = Path("/work/shared/data/table5_sentences.txt")
+FALLBACK = ["hari minggu kami sekeluarga akan pergi memancing", "ibu membuatkan susu buat adik setiap pagi dan malam"]
+
+
+def hour_analysis(words_wanted: int = 9000, pause: float = 0.5) -> dict:
+    texts = SENTENCES.read_text(encoding="utf-8").split("\n") if SENTENCES.exists() else FALLBACK
+    parts = [analyze(t.strip()) for t in texts if t.strip()]
+    words, t0, n = [], 0.0, 0
+    while n < words_wanted:
+        for a in parts:
+            for w in a["words"]:
+                syls = [{**s, "start": s["start"] + t0, "end": s["end"] + t0,
+                         "phonemes": [{**p, "start": p["start"] + t0, "end": p["end"] + t0} for p in s["phonemes"]]}
+                        for s in w["syllables"]]
+                words.append({**w, "start": w["start"] + t0, "end": w["end"] + t0, "syllables": syls})
+            n += len(a["words"])
+            t0 += a["duration"] + pause
+    return {"text": "", "duration": t0, "words": words, "pauses": []}
+
+
+def naive(analysis: dict, fps: float, seconds: float) -> float:
+    """Pure-Python per-frame dominance blend over the first ``seconds``; returns elapsed seconds."""
+    c = make_controls()
+    plan = run_passes.__globals__["segments"].plan(
+        run_passes.__globals__["timings"].read(analysis), analysis["duration"], c)
+    segs = [s for s in plan.segments if s.start < seconds + 2]
+    T = [targets.scale(targets.phoneme_target(s.unit), c).tolist() for s in segs]
+    P = [dominance.params(s.unit).tolist() for s in segs]
+    n_c = len(targets.channels())
+    t0 = time.perf_counter()
+    for f in range(int(seconds * fps)):
+        t = f / fps
+        for j in range(n_c):
+            num = den = 0.0
+            for s, tg, p in zip(segs, T, P):
+                mid = 0.5 * (s.start + s.end)
+                d = abs(t - mid)
+                th = p[1][j] if t < mid else p[2][j]
+                D = p[0][j] * math.exp(-th * d ** p[3][j])
+                num += D * tg[j]
+                den += D
+            _ = num / den
+    return time.perf_counter() - t0
+
+
+def main() -> int:
+    fps = 24.0
+    an = hour_analysis()
+    n_words = len(an["words"])
+    n_ph = sum(len(s["phonemes"]) for w in an["words"] for s in w["syllables"])
+    animate(hour_analysis(50), fps=fps)  # warm the table caches
+    t0 = time.perf_counter()
+    anim = animate(an, fps=fps)
+    el = time.perf_counter() - t0
+    sample = 20.0
+    el_naive = naive(an, fps, sample) * an["duration"] / sample
+    keys = sum(len(v) for v in anim["channels"].values())
+    print(f"dialogue: {n_words} words, {n_ph} phonemes, {an['duration'] / 60:.1f} min, {len(anim['frames'])} frames at {fps:g} fps")
+    print(f"animate: {el:.2f} s  (target < 2 s)  -> {keys} keys over {len(anim['channels'])} channels")
+    print(f"naive per-frame Python loop: {el_naive:.1f} s estimated for the hour (measured on {sample:g} s)")
+    print(f"ratio naive / animate: {el_naive / el:.0f}x")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

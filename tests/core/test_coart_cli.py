@@ -1,0 +1,58 @@
+"""CLI contract of animate/report and bad input."""
+import json
+import subprocess
+import sys
+
+import pytest
+
+from addon.core.coart import animate, report
+from addon.core.coart.synth import analysis_from_phonemes
+from addon.core.errors import LafalInputError
+
+
+def cli(*args, stdin=None):
+    return subprocess.run([sys.executable, "-m", "addon.core", *args], capture_output=True, text=True, input=stdin)
+
+
+def test_animate_json_contract(tmp_path):
+    p = cli("animate", "--fps", "24", "--json", "saya makan")
+    assert p.returncode == 0, p.stderr
+    a = json.loads(p.stdout)
+    assert a["fps"] == 24 and a["start_frame"] == 1
+    assert set(a) >= {"fps", "start_frame", "channels", "phonemes", "frames"}
+    assert all(len(k) == 2 for keys in a["channels"].values() for k in keys)
+    assert set(a["phonemes"][0]) == {"symbol", "viseme", "start_frame", "end_frame"}
+    assert len(a["frames"][0]["weights"]) == 10
+    t = tmp_path / "t.json"
+    t.write_text(cli("analyze", "--json", "saya makan").stdout)
+    b = json.loads(cli("animate", "--timings", str(t), "--json").stdout)
+    assert b["channels"] == a["channels"]
+    an = tmp_path / "a.json"
+    an.write_text(p.stdout)
+    r = cli("report", "--animation", str(an), "--json")
+    assert r.returncode == 0 and json.loads(r.stdout)["bilabial_closure_rate"] == 1.0
+    assert "lips close" in cli("report", "saya makan").stdout
+
+
+@pytest.mark.parametrize("args,stdin", [
+    (("animate", "--timings", "-"), "{not json"),
+    (("animate", "--timings", "-"), '{"words": [{"syllables": [{"phonemes": [{"symbol": "q"}]}]}]}'),
+    (("animate", "--fps", "0", "saya"), None),
+    (("animate", "--fps", "-5", "saya"), None),
+    (("animate", "--intensity", "7", "saya"), None),
+    (("report", "--animation", "-"), '{"fps": 24}'),
+])
+def test_bad_input_exit_2(args, stdin):
+    p = cli(*args, stdin=stdin)
+    assert p.returncode == 2 and p.stderr.startswith("error: ") and p.stderr.count("\n") == 1, p.stderr
+
+
+def test_bad_input_api():
+    an = analysis_from_phonemes(["a"])
+    for bad in ({"fps": 0}, {"fps": float("nan")}, {"start_frame": 1.5}, {"style": "loud"}, {"smoothing": 2}):
+        with pytest.raises(LafalInputError):
+            animate(an, **bad)
+    with pytest.raises(LafalInputError):
+        animate({"words": [{"syllables": [{"phonemes": [{"symbol": "a", "start": 0.2, "end": 0.1}]}]}]})
+    with pytest.raises(LafalInputError):
+        report({"fps": 24, "start_frame": 1, "channels": {"AU26_JawDrop": [[2, 0], [1, 0]]}})

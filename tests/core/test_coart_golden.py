@@ -1,0 +1,91 @@
+"""Golden checks of the passes: tu rounded during t, mama closures, saya diphones, targets from articulation."""
+import numpy as np
+import pytest
+
+from addon.core.analyze import analyze
+from addon.core.coart import animate, make_controls, run_passes, segments, targets
+from addon.core.coart.report import sample
+from addon.core.coart.synth import analysis_from_phonemes
+
+CH = targets.channels()
+
+
+def at(anim, name, frame):
+    frames, V = sample(anim)
+    return float(V[int(round(frame)) - int(frames[0]), CH.index(name)])
+
+
+def test_channels_match_table():
+    assert len(CH) == 16 and "AU26_JawDrop" in CH and "AU19_TongueShow" in CH
+
+
+def test_targets_from_articulation():
+    t = {s: dict(zip(CH, targets.phoneme_target(s))) for s in ("b", "f", "u", "o", "i", "E", "a", "s", "sil")}
+    assert t["b"]["AU24_LipPressor"] > 0.5 and t["b"]["AU25_LipsPart"] == 0 and t["b"]["AU26_JawDrop"] == 0
+    assert t["f"]["AU28_LipSuck"] > 0.4 and t["f"]["AU10_UpperLipRaiser"] > 0.2 and t["f"]["AU26_JawDrop"] <= 0.15
+    for r in ("u", "o"):
+        assert t[r]["AU18_LipPucker"] > 0.4 and t[r]["AU22_LipFunneler"] > 0.3
+    assert t["i"]["AU20_LipStretcher"] > t["s"]["AU20_LipStretcher"] and t["E"]["AU12_LipCornerPuller"] > 0.2
+    assert t["a"]["AU26_JawDrop"] == max(v["AU26_JawDrop"] for v in t.values())
+    assert not any(t["sil"].values())
+
+
+def test_tu_is_rounded_during_t():
+    tu = animate(analysis_from_phonemes([("sil", 0.5), "t", "u", ("sil", 0.5)]))
+    ta = animate(analysis_from_phonemes([("sil", 0.5), "t", "a", ("sil", 0.5)]))
+    t = tu["phonemes"][0]
+    mid = (t["start_frame"] + t["end_frame"]) / 2
+    u_peak = max(v for _, v in tu["channels"]["AU18_LipPucker"])
+    assert at(tu, "AU18_LipPucker", mid) >= 0.4 * u_peak
+    assert at(ta, "AU18_LipPucker", mid) == 0.0
+
+
+@pytest.mark.parametrize("fps", (24.0, 60.0))
+def test_mama_closures(fps):
+    anim = animate(analysis_from_phonemes(["m", "a", "m", "a"]), fps=fps)
+    for p in anim["phonemes"]:
+        if p["symbol"] != "m":
+            continue
+        fr = range(int(np.ceil(p["start_frame"])), int(np.floor(p["end_frame"])) + 1)
+        closed = [f for f in fr if at(anim, "AU25_LipsPart", f) == 0 and at(anim, "AU26_JawDrop", f) == 0
+                  and at(anim, "AU24_LipPressor", f) >= 0.7 - 1e-3]
+        assert closed, p
+    # and the vowels open between them
+    a = anim["phonemes"][1]
+    assert max(at(anim, "AU26_JawDrop", f) for f in range(int(a["start_frame"]), int(a["end_frame"]) + 1)) > 0.4
+
+
+def test_saya_diphones():
+    anim = animate(analyze("saya"))
+    pairs = [(d["from"], d["to"]) for d in anim["diphones"]]
+    assert pairs == [("sil", "s"), ("s", "a"), ("a", "y"), ("y", "a"), ("a", "sil")]
+    # diphone k morphs over phoneme k's frames
+    for d, p in zip(anim["diphones"], anim["phonemes"]):
+        assert (d["start_frame"], d["end_frame"]) == (p["start_frame"], p["end_frame"])
+
+
+def test_frames_at_any_fps():
+    an = analyze("saya")
+    for fps in (23.976, 24, 25, 30, 60):
+        anim = animate(an, fps=fps, start_frame=10)
+        a = anim["phonemes"][1]
+        assert a["start_frame"] == pytest.approx(10 + an["words"][0]["syllables"][0]["phonemes"][1]["start"] * fps, abs=1e-3)
+        assert anim["frames"][0]["frame"] == 10
+        w = np.array([f["weights"] for f in anim["frames"]])
+        assert w.shape[1] == 10 and np.allclose(w.sum(axis=1), 1.0, atol=0.01)
+
+
+def test_min_hold_merges_short_segments():
+    c = make_controls()
+    timed = run_passes(analysis_from_phonemes(["a", ("h", 0.02), "a"]), 24.0, 1, c)["plan"]
+    assert timed.merged == [1]
+    segs = segments.plan(run_passes(analysis_from_phonemes([("a", 0.2), ("y", 0.05), ("a", 0.2)]), 24.0, 1, c)["timed"], 1.0, c)
+    y = [s for s in segs.segments if s.unit == "y"][0]
+    assert y.duration >= c.min_hold - 1e-9  # lengthened from its neighbours instead
+
+
+def test_clear_style_is_stronger():
+    an = analyze("ibu membuatkan susu")
+    nat, clr = animate(an), animate(an, style="clear")
+    peak = lambda a, ch: max(v for _, v in a["channels"][ch])  # noqa: E731
+    assert peak(clr, "AU18_LipPucker") > peak(nat, "AU18_LipPucker")

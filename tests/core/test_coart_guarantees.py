@@ -1,0 +1,94 @@
+"""Issue 3 item 4: the guarantees, through the ANIMATION JSON, across frame rates, on the paper's sentences and on
+random phoneme strings."""
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from addon.core import phonemes
+from addon.core.analyze import analyze
+from addon.core.coart import animate, report
+from addon.core.coart.report import sample
+from addon.core.coart.synth import analysis_from_phonemes
+
+FPS = (23.976, 24.0, 25.0, 30.0, 60.0)
+SENTENCES = [s for s in Path("/work/shared/data/table5_sentences.txt").read_text().splitlines() if s.strip()] \
+    if Path("/work/shared/data/table5_sentences.txt").exists() else [
+        "hari minggu kami sekeluarga akan pergi memancing", "ibu membuatkan susu buat adik setiap pagi dan malam"]
+EXTRA = ["fakta video favorit", "saya membaca buku", "sampai jumpa"]
+ANALYSES = {s: analyze(s) for s in SENTENCES + EXTRA}
+
+
+def check_guarantees(an, fps, intensity=1.0, **kw):
+    anim = animate(an, fps=fps, intensity=intensity, **kw)
+    rep = report(anim, an)
+    assert rep["bilabial_closure_rate"] in (None, 1.0), rep["misses"]
+    assert rep["labiodental_rate"] in (None, 1.0), rep["misses"]
+    for name, keys in anim["channels"].items():
+        v = np.array(keys)[:, 1]
+        assert v.min() >= 0.0 and v.max() <= intensity + 1e-9, name
+    frames, V = sample(anim)
+    assert V.min() >= -1e-9 and V.max() <= intensity + 1e-9  # the Bézier through the keys does not overshoot
+    assert rep["long_pauses_at_rest"] == rep["long_pauses"]
+    assert rep["short_pauses_held"] == rep["short_pauses"]
+    return anim, rep
+
+
+@pytest.mark.parametrize("fps", FPS)
+@pytest.mark.parametrize("text", SENTENCES + EXTRA)
+def test_sentences(text, fps):
+    anim, rep = check_guarantees(ANALYSES[text], fps)
+    # no flicker-short shape: nothing held for less than about a frame at 24 fps (see report.py for the measure)
+    assert rep["shortest_hold_ms"] is None or rep["shortest_hold_ms"] >= 40.0, rep["flickers"]
+    assert rep["flicker_count"] <= 2, rep["flickers"]
+
+
+@pytest.mark.parametrize("fps", FPS)
+def test_labiodentals_present(fps):
+    rep = check_guarantees(ANALYSES["fakta video favorit"], fps)[1]
+    assert rep["labiodentals"] == 4 and rep["labiodental_rate"] == 1.0
+
+
+@pytest.mark.parametrize("fps", FPS)
+@pytest.mark.parametrize("intensity", (0.5, 1.0))
+def test_pauses(fps, intensity):
+    an = analysis_from_phonemes(["s", "a", "m", "a", ("sil", 0.6), "p", "a", ("sil", 0.2), "b", "a", "u"])
+    anim, rep = check_guarantees(an, fps, intensity=intensity)
+    assert rep["long_pauses"] == 1 and rep["short_pauses"] == 1
+
+
+SYMS = [s for s in phonemes.inventory() if s != "sil"]
+items = st.lists(st.tuples(st.sampled_from(SYMS + ["sil"]), st.floats(0.015, 0.45)), min_size=1, max_size=25)
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(items=items, fps=st.sampled_from(FPS), intensity=st.sampled_from([0.3, 1.0, 1.4]),
+       style=st.sampled_from(["natural", "clear"]), lead=st.floats(0.0, 0.12))
+def test_random_strings(items, fps, intensity, style, lead):
+    if all(s == "sil" for s, _ in items):
+        items = items + [("a", 0.1)]
+    an = analysis_from_phonemes(items)
+    check_guarantees(an, fps, intensity=intensity, style=style, anticipation=lead)
+
+
+@pytest.mark.parametrize("fps", FPS)
+def test_lead_moves_the_mouth_earlier(fps):
+    an = analysis_from_phonemes([("sil", 0.5), ("a", 0.3), ("m", 0.12), ("a", 0.3)])
+
+    def close_frame(lead):
+        anim = animate(an, fps=fps, anticipation=lead)
+        frames, V = sample(anim)
+        j = list(anim["channels"]).index("AU25_LipsPart")
+        mid = (anim["phonemes"][1]["start_frame"] + anim["phonemes"][1]["end_frame"]) / 2
+        # the frame (interpolated) where the lips have come half way from open to closed before the m
+        k = int(np.flatnonzero(frames <= mid)[-1])
+        y = V[:k + 1, j]
+        top = int(np.argmax(y))
+        half = y[top] / 2
+        below = np.flatnonzero(y[top:] <= half)[0] + top
+        return frames[below - 1] + (y[below - 1] - half) / (y[below - 1] - y[below])
+
+    shift = (close_frame(0.0) - close_frame(0.1)) / fps
+    assert 0.05 <= shift <= 0.15
