@@ -70,8 +70,10 @@ def analyze(text: str, rate: float = 1.0, lexicon: ELexicon | None = None) -> di
             end = t + durations.pause_seconds(entry[1], rate)
             if pauses and abs(pauses[-1]["end"] - round(t, ROUND)) < 1e-9:
                 pauses[-1]["end"] = round(end, ROUND)   # consecutive pauses merge
+                if entry[1] == "long":
+                    pauses[-1]["strength"] = "long"
             else:
-                pauses.append({"start": round(t, ROUND), "end": round(end, ROUND)})
+                pauses.append({"start": round(t, ROUND), "end": round(end, ROUND), "strength": entry[1]})
             t = end
             continue
         seen_word = True

@@ -1,0 +1,107 @@
+"""Read a recording (WAV, FLAC, OGG, MP3 through soundfile) as mono float32 at the working rate.
+
+Any rate and channel count; the file is only ever opened for reading. Every failure is one LafalAudioError.
+"""
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+import soundfile as sf
+
+from ..errors import LafalAudioError
+
+WORK_RATE = 22050              # the guide voice's native rate: the reference needs no resampling
+MAX_SECONDS = 60 * 60          # one hour; longer recordings should be split
+SILENT_PEAK = 10 ** (-70 / 20)  # a file whose peak is under -70 dBFS counts as silent
+FORMATS = "WAV, FLAC, OGG or MP3"
+
+
+def load(path: str | os.PathLike, rate: int = WORK_RATE, max_seconds: float = MAX_SECONDS) -> np.ndarray:
+    """Mono float32 samples of ``path`` at ``rate`` Hz."""
+    p = Path(path)
+    name = p.name or str(p)
+    if not p.exists():
+        raise LafalAudioError(f"The recording {name} does not exist.")
+    if p.is_dir():
+        raise LafalAudioError(f"The recording {name} is a folder, not an audio file.")
+    try:
+        size = p.stat().st_size
+    except OSError as exc:
+        raise LafalAudioError(f"The recording {name} cannot be read ({exc.strerror}).") from None
+    if size == 0:
+        raise LafalAudioError(f"The recording {name} is empty (0 bytes).")
+    try:
+        f = sf.SoundFile(str(p), mode="r")
+    except (sf.LibsndfileError, RuntimeError, TypeError, ValueError) as exc:
+        raise LafalAudioError(f"The file {name} is not audio that Lafal can read ({FORMATS}).") from None
+    except OSError as exc:
+        raise LafalAudioError(f"The recording {name} cannot be read ({exc.strerror or exc}).") from None
+    with f:
+        sr, frames, channels = f.samplerate, f.frames, f.channels
+        if sr <= 0 or channels <= 0:
+            raise LafalAudioError(f"The file {name} is not audio that Lafal can read ({FORMATS}).")
+        if frames > max_seconds * sr:
+            raise LafalAudioError(f"The recording {name} lasts {frames / sr / 60:.0f} minutes, more than the "
+                                  f"{max_seconds / 60:.0f}-minute limit; split it into shorter parts.")
+        try:
+            mono = _read_mono(f)
+        except (sf.LibsndfileError, RuntimeError) as exc:
+            raise LafalAudioError(f"The recording {name} is damaged and cannot be decoded ({exc}).") from None
+    if mono.size == 0:
+        raise LafalAudioError(f"The recording {name} contains no audio samples.")
+    if mono.size > max_seconds * sr:   # MP3 and OGG can under-report their length
+        raise LafalAudioError(f"The recording {name} is longer than the {max_seconds / 60:.0f}-minute limit; "
+                              f"split it into shorter parts.")
+    if not np.isfinite(mono).all():
+        mono = np.nan_to_num(mono, nan=0.0, posinf=0.0, neginf=0.0)
+    if float(np.max(np.abs(mono))) < SILENT_PEAK:
+        raise LafalAudioError(f"The recording {name} is silent.")
+    return resample(mono, sr, rate)
+
+
+def _read_mono(f: sf.SoundFile, block: int = 1 << 18) -> np.ndarray:
+    """Mix down block by block so a long stereo file never sits in memory with all its channels."""
+    parts = []
+    while True:
+        data = f.read(block, dtype="float32", always_2d=True)
+        if len(data) == 0:
+            break
+        if data.shape[1] == 1:
+            parts.append(data[:, 0].copy())
+        else:
+            mix = data.mean(axis=1)
+            # channels in opposite phase cancel in a plain mean: fall back to the loudest channel
+            e_mix = float(np.mean(mix * mix))
+            e_ch = np.mean(data * data, axis=0)
+            if e_ch.max() > 0 and e_mix < 0.05 * float(e_ch.max()):
+                mix = data[:, int(np.argmax(e_ch))]
+            parts.append(np.ascontiguousarray(mix, dtype=np.float32))
+    return np.concatenate(parts) if parts else np.zeros(0, np.float32)
+
+
+def resample(x: np.ndarray, sr_in: int, sr_out: int) -> np.ndarray:
+    """Band-limited resampling by FFT in overlapping blocks (linear memory, O(n log n))."""
+    x = np.asarray(x, dtype=np.float32)
+    if sr_in == sr_out or x.size == 0:
+        return x
+    g = math.gcd(int(sr_in), int(sr_out))
+    up, down = sr_out // g, sr_in // g
+    n_out = (x.size * up) // down
+    q = max(1, 65536 // down)            # block: q*down input samples -> q*up output samples
+    pq = max(1, -(-2048 // down))        # padding either side, in units of `down` samples
+    pad = pq * down
+    xp = np.concatenate((np.zeros(pad, np.float32), x, np.zeros(pad + q * down, np.float32)))
+    out = np.empty(-(-x.size // (q * down)) * q * up, np.float32)
+    n_in_blk, n_out_blk = (q + 2 * pq) * down, (q + 2 * pq) * up
+    keep = min(n_in_blk, n_out_blk) // 2 + 1
+    for b in range(out.size // (q * up)):
+        seg = xp[b * q * down: b * q * down + n_in_blk]
+        spec = np.fft.rfft(seg)
+        spec2 = np.zeros(n_out_blk // 2 + 1, np.complex128)
+        spec2[:keep] = spec[:keep]
+        y = np.fft.irfft(spec2, n_out_blk) * (n_out_blk / n_in_blk)
+        out[b * q * up:(b + 1) * q * up] = y[pq * up: pq * up + q * up]
+    return out[:n_out]

@@ -1,0 +1,95 @@
+"""DTW and alignment: exact DP on small cases, round trip speak -> align, mismatches warned."""
+import hashlib
+
+import numpy as np
+import pytest
+import soundfile as sf
+
+from addon.core import audio
+from addon.core.analyze import iter_phonemes
+from addon.core.audio import audio_io, dtw
+from addon.core.errors import LafalAudioError
+
+TEXT = "Ayah membaca koran setiap pagi sebelum berangkat kerja."
+
+
+def test_banded_dp_equals_brute_force():
+    rng = np.random.default_rng(1)
+    A, B = rng.standard_normal((40, 3)), rng.standard_normal((33, 3))
+    C = np.sqrt(((A[:, None] - B[None]) ** 2).sum(-1))
+    D = np.full((41, 34), np.inf)
+    D[0, 0] = 0
+    for i in range(1, 41):
+        for j in range(1, 34):
+            D[i, j] = C[i - 1, j - 1] + min(D[i - 1, j - 1], D[i - 1, j], D[i, j - 1])
+    r, c, k = dtw.full(A, B)
+    assert k.sum() == pytest.approx(D[40, 33])
+    assert (r[0], c[0], r[-1], c[-1]) == (0, 0, 39, 32)
+    assert np.all(np.diff(r) >= 0) and np.all(np.diff(c) >= 0)
+
+
+def test_multiscale_follows_a_warp():
+    rng = np.random.default_rng(2)
+    Y = rng.standard_normal((3000, 4)).astype(np.float32)
+    warp = np.minimum((np.arange(4000) * 0.75).astype(int), 2999)
+    X = Y[warp] + 0.01 * rng.standard_normal((4000, 4)).astype(np.float32)
+    r, c, _ = dtw.multiscale(X, Y, radius=8, min_size=200)
+    assert np.abs(c - warp[r]).max() <= 1
+
+
+def _errors(truth, got):
+    return np.array([abs(a["start"] - b["start"]) for a, b in zip(iter_phonemes(truth), iter_phonemes(got))])
+
+
+def test_round_trip_same_voice(tmp_path):
+    wav = tmp_path / "self.wav"
+    truth = audio.speak(TEXT, wav)
+    got = audio.align(wav, TEXT)
+    e = _errors(truth, got)
+    assert np.median(e) < 0.005 and np.percentile(e, 90) < 0.01 and e.max() < 0.05
+    assert all(w["confidence"] > 0.8 for w in got["words"])
+    assert got["warnings"] == []
+    assert got["sample_rate"] == 22050 and got["audio"] == str(wav)
+
+
+def test_other_voice_44k_stereo(tmp_path):
+    wav = tmp_path / "male.wav"
+    truth = audio.speak(TEXT, wav, voice="male", rate=1.25, pitch=35)
+    x, sr = sf.read(wav, dtype="float32")
+    st = tmp_path / "male44.flac"
+    sf.write(st, np.stack([audio_io.resample(x, sr, 44100)] * 2, axis=1), 44100)
+    digest = hashlib.sha256(st.read_bytes()).hexdigest()
+    got = audio.align(st, TEXT)
+    e = _errors(truth, got)
+    assert np.median(e) <= 0.010 and np.percentile(e, 90) <= 0.040
+    assert hashlib.sha256(st.read_bytes()).hexdigest() == digest
+
+
+def test_leading_silence_and_pause(tmp_path):
+    wav = tmp_path / "a.wav"
+    truth = audio.speak("Bibi sedang mencuci baju.", wav, voice="male")
+    x, sr = sf.read(wav, dtype="float32")
+    pad = np.zeros(int(0.8 * sr), np.float32)
+    sf.write(tmp_path / "b.wav", np.concatenate((pad, x)), sr)
+    got = audio.align(tmp_path / "b.wav", "Bibi sedang mencuci baju.")
+    e = np.array([b["start"] - a["start"] - 0.8 for a, b in zip(iter_phonemes(truth), iter_phonemes(got))])
+    assert np.median(np.abs(e)) < 0.01 and abs(e[0]) < 0.03
+    assert got["pauses"] and got["pauses"][0]["start"] == 0.0 and got["pauses"][0]["end"] > 0.7
+
+
+def test_wrong_text_is_warned(tmp_path):
+    wav = tmp_path / "w.wav"
+    audio.speak("Bibi sedang mencuci baju di kamar mandi.", wav, voice="male")
+    right = audio.align(wav, "Bibi sedang mencuci baju di kamar mandi.")
+    wrong = audio.align(wav, "Nelayan itu menjual ikan tangkapannya di pasar.")
+    assert wrong["warnings"] and " s " in wrong["warnings"][0]       # says where
+    assert np.mean([w["confidence"] for w in wrong["words"]]) < np.mean([w["confidence"] for w in right["words"]])
+
+
+def test_align_bad_audio(tmp_path):
+    with pytest.raises(LafalAudioError):
+        audio.align(tmp_path / "missing.wav", "saya")
+    p = tmp_path / "silent.wav"
+    sf.write(p, np.zeros(22050, np.float32), 22050)
+    with pytest.raises(LafalAudioError, match="silent"):
+        audio.align(p, "saya")
