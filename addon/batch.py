@@ -1,0 +1,229 @@
+"""Headless Lafal: text or a shot list → keys (+ sound strips) in a .blend, optionally an mp4 with sound.
+
+    python -m addon.batch --text "ayah membaca koran" --out out/line.blend --render out/line.mp4
+    blender -b face.blend --python tools/lafal_blender.py -- --shots shots.tsv --out out/shots.blend
+
+Shot list: TSV with a header ``id  text  audio  start`` (audio and start optional; relative audio paths are relative
+to the TSV; a shot without a start follows the previous one after a short gap). Bad input: exit 2 and one sentence
+on stderr.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+import tempfile
+
+import bpy
+
+from .blender import compat, face, line, mapping, scene as scene_mod
+from .core import tables
+from .core.errors import LafalError
+
+GAP_S = 0.5
+
+
+class BadInput(Exception):
+    pass
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="python -m addon.batch", description=__doc__.strip().splitlines()[0])
+    src = ap.add_mutually_exclusive_group(required=True)
+    src.add_argument("--text", help="one dialogue line")
+    src.add_argument("--shots", help="TSV shot list: id, text, optional audio, optional start frame")
+    ap.add_argument("--audio", default="", help="recording of --text (aligned; its strip plays it)")
+    ap.add_argument("--line-id", default="1", help="line id for --text (default 1)")
+    ap.add_argument("--blend", default="", help="input .blend (default: the current file under blender -b, else "
+                                                "the bundled face)")
+    ap.add_argument("--target", default="", help="mesh object to animate (default: LafalFace or the first mesh "
+                                                 "with shape keys)")
+    ap.add_argument("--out", default="", help="write the result to this .blend")
+    ap.add_argument("--render", default="", help="render the lines to this .mp4 (H.264 + AAC)")
+    ap.add_argument("--engine", default="workbench", help="workbench (default, CPU), eevee or cycles")
+    ap.add_argument("--resolution", default="640x640", help="WxH or one number for a square (default 640x640)")
+    ap.add_argument("--fps", type=float, default=0, help="scene frame rate (default: keep the file's)")
+    ap.add_argument("--start-frame", type=int, default=1)
+    ap.add_argument("--guide-voice", action="store_true", help="speak lines that have no recording")
+    ap.add_argument("--voice", default="female", choices=("female", "male"))
+    ap.add_argument("--pitch", type=float, default=None)
+    ap.add_argument("--rate", type=float, default=1.0)
+    for name in ("intensity", "jaw", "lips"):
+        ap.add_argument(f"--{name}", type=float, default=1.0, help=f"{name} gain 0-2 (default 1)")
+    ap.add_argument("--anticipation", type=float, default=0.04, help="seconds the mouth leads the sound (0-0.25)")
+    ap.add_argument("--smoothing", type=float, default=0.5, help="0 crisp .. 1 soft")
+    ap.add_argument("--style", default="natural", choices=("natural", "clear"))
+    ap.add_argument("--preset", default=mapping.AUTO, help="rig preset (auto, " + ", ".join(mapping.preset_names())
+                    + ") or a TSV file")
+    ap.add_argument("--markers", action="store_true", help="word markers on the timeline")
+    return ap
+
+
+def parse_resolution(text: str) -> tuple[int, int]:
+    try:
+        parts = [int(p) for p in text.lower().split("x")]
+    except ValueError:
+        parts = []
+    if len(parts) == 1:
+        parts *= 2
+    if len(parts) != 2 or min(parts) < 4 or max(parts) > 8192:
+        raise BadInput(f"The resolution {text!r} is not WxH between 4 and 8192.")
+    return parts[0], parts[1]
+
+
+def read_shots(path: str) -> list[dict]:
+    if not os.path.isfile(path):
+        raise BadInput(f"The shot list {path} does not exist.")
+    rows = tables.load_user(path)
+    base = os.path.dirname(os.path.abspath(path))
+    shots, seen = [], set()
+    for i, row in enumerate(rows, 1):
+        sid, text = row.get("id", "").strip(), row.get("text", "").strip()
+        if not sid or not text:
+            raise BadInput(f"Shot {i} of {path} needs an id and a text.")
+        if sid in seen:
+            raise BadInput(f"The shot id {sid!r} appears twice in {path}.")
+        seen.add(sid)
+        audio = row.get("audio", "").strip()
+        if audio and not os.path.isabs(audio):
+            audio = os.path.join(base, audio)
+        start = row.get("start", "").strip()
+        try:
+            start_frame = int(start) if start else None
+        except ValueError:
+            raise BadInput(f"The start frame of shot {sid!r} is not a whole number: {start!r}.") from None
+        shots.append({"id": sid, "text": text, "audio": audio, "start": start_frame})
+    if not shots:
+        raise BadInput(f"The shot list {path} has no shots.")
+    return shots
+
+
+def find_target(name: str):
+    if name:
+        obj = bpy.data.objects.get(name)
+        if obj is None:
+            raise BadInput(f"There is no object called {name!r} in the file.")
+        return obj
+    obj = bpy.data.objects.get(face.FACE_OBJECT)
+    if obj is not None:
+        return obj
+    for obj in bpy.data.objects:
+        if obj.type == "MESH" and obj.data.shape_keys and len(obj.data.shape_keys.key_blocks) > 1:
+            return obj
+    raise BadInput("The file has no mesh with shape keys; pass --blend with a face or --target.")
+
+
+def preset_rows(preset: str, key_names) -> list:
+    if preset.lower().endswith(".tsv"):
+        if not os.path.isfile(preset):
+            raise BadInput(f"The rig preset file {preset} does not exist.")
+        return mapping.apply_preset(mapping.load_user_preset(preset), key_names)
+    return mapping.automap(key_names, preset)
+
+
+def open_input(blend: str) -> None:
+    if blend:
+        if not os.path.isfile(blend):
+            raise BadInput(f"The input file {blend} does not exist.")
+        bpy.ops.wm.open_mainfile(filepath=os.path.abspath(blend))
+    elif not bpy.data.filepath:  # the bpy module starts with the default scene: use the bundled face
+        if not face.available():
+            raise BadInput("The bundled face (assets/face.blend) is missing; pass --blend with a face.")
+        bpy.ops.wm.open_mainfile(filepath=str(face.asset_path()))
+
+
+def render(scene, path: str, engine: str, resolution, with_audio: bool) -> None:
+    os.makedirs(os.path.dirname(os.path.abspath(path)) or ".", exist_ok=True)
+    scene.render.engine = engine
+    scene.render.resolution_x, scene.render.resolution_y = resolution
+    scene.render.resolution_percentage = 100
+    if engine == "CYCLES":
+        scene.cycles.samples = min(scene.cycles.samples, 16)
+        scene.cycles.device = "CPU"
+    compat.set_video_output(scene, os.path.abspath(path), with_audio)
+    if scene.camera is None:
+        raise BadInput("The file has no camera to render with.")
+    bpy.ops.render.render(animation=True, scene=scene.name)
+
+
+def run(args) -> int:
+    # 1. everything about the input that can be checked without touching the scene
+    if args.text is not None and not args.text.strip():
+        raise BadInput("The text is empty; pass the dialogue line with --text.")
+    if args.audio and args.shots:
+        raise BadInput("--audio goes with --text; put recordings in the shot list's audio column.")
+    if args.audio and not os.path.isfile(args.audio):
+        raise BadInput(f"The recording {args.audio} does not exist.")
+    if args.render and not args.render.lower().endswith((".mp4", ".m4v", ".mov", ".mkv")):
+        raise BadInput("--render needs a video file name ending in .mp4.")
+    if args.fps and not (1 <= args.fps <= 240):
+        raise BadInput(f"The frame rate {args.fps:g} is outside 1–240.")
+    resolution = parse_resolution(args.resolution)
+    shots = read_shots(args.shots) if args.shots else [
+        {"id": args.line_id, "text": args.text, "audio": args.audio, "start": args.start_frame}]
+    for s in shots:
+        if s["audio"] and not os.path.isfile(s["audio"]):
+            raise BadInput(f"The recording of shot {s['id']!r} does not exist: {s['audio']}.")
+    # 2. the file and target
+    open_input(args.blend)
+    scene = bpy.context.scene
+    try:
+        engine = compat.resolve_engine(scene, args.engine)
+    except ValueError as exc:
+        raise BadInput(str(exc)) from None
+    if args.fps:
+        scene_mod.set_fps(scene, args.fps)
+    obj = find_target(args.target)
+    line.validate_target(obj)
+    rows = line.mapped_rows(obj, preset_rows(args.preset, obj.data.shape_keys.key_blocks.keys()))
+    fps = scene_mod.fps(scene)
+    out_dir = os.path.dirname(os.path.abspath(args.out)) if args.out else ""
+    audio_dir = os.path.join(out_dir, "lafal_audio") if out_dir else tempfile.mkdtemp(prefix="lafal_")
+    controls = {n: getattr(args, n) for n in ("intensity", "jaw", "lips", "anticipation", "smoothing", "style")}
+    # 3. plan every line (core only), then write
+    plans, next_start = [], args.start_frame
+    for s in shots:
+        start = s["start"] if s["start"] is not None else next_start
+        req = line.LineRequest(line_id=s["id"], text=s["text"], start_frame=start, audio=s["audio"],
+                               guide_voice=args.guide_voice and not s["audio"], voice=args.voice, pitch=args.pitch,
+                               rate=args.rate, audio_dir=audio_dir, controls=controls, markers=args.markers)
+        p = line.plan(req, fps)
+        curves = line.curves_for(obj, p, rows)
+        end = max(float(f.max()) for f, _ in curves.values())
+        next_start = int(math.ceil(max(end, start + p.analysis.get("duration", 0) * fps) + GAP_S * fps))
+        plans.append((p, curves))
+    results = [line.write(scene, obj, p, rows, c) for p, c in plans]
+    first = min(r["frames"][0] for r in results)
+    last = max(r["frames"][1] for r in results)
+    scene.frame_start, scene.frame_end = max(0, math.floor(first)), math.ceil(last)
+    for r in results:
+        for w in r["warnings"]:
+            print(f"warning: {r['line']}: {w}", file=sys.stderr)
+        print(f"line {r['line']}: {r['keys']} keys on {r['shape_keys']} shape keys, frames "
+              f"{r['frames'][0]:.0f}-{r['frames'][1]:.0f}" + (f", sound {r['strip']}" if r["strip"] else ""))
+    if args.out:
+        os.makedirs(out_dir, exist_ok=True)
+        bpy.ops.wm.save_as_mainfile(filepath=os.path.abspath(args.out), compress=True)
+        print(f"saved {args.out}")
+    if args.render:
+        render(scene, args.render, engine, resolution, with_audio=any(r["strip"] for r in results))
+        print(f"rendered {args.render} ({scene.frame_end - scene.frame_start + 1} frames, {engine})")
+    return 0
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse already printed its one-line usage error
+        return 2 if exc.code else 0
+    try:
+        return run(args)
+    except (BadInput, LafalError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,207 @@
+"""Shape-key keys for a dialogue line: one action per line, placed as an NLA strip on the Key datablock.
+
+How Lafal shares the Key with the user (also in README.md, "How keys are written"):
+- Each line is an action ``Lafal: <line id>`` in its own NLA track of the same name (strip extrapolation NOTHING,
+  so a line only acts during its own frames). The Key's active action — the user's own keys — is never touched
+  and is evaluated on top of the NLA stack, so the user's keys on other channels survive and win where both key
+  the same channel.
+- Below the line tracks sits ``Lafal: rest``: one constant 0 key per channel any line drives. Without it, NLA
+  evaluates a channel outside every strip to the RNA default of ``ShapeKey.value``, which is 1.0 (mouth wide open
+  between lines).
+- Regenerating a line removes that line's track and action only.
+Keys are written in bulk: ``keyframe_points.add`` + ``foreach_set`` (Bézier, auto-clamped handles).
+"""
+from __future__ import annotations
+
+import math
+
+import bpy
+import numpy as np
+
+from . import compat
+
+PREFIX = "Lafal: "
+REST = "Lafal: rest"
+LINE_PROP = "lafal_line"
+
+
+def _enum_value(struct, prop, ident) -> int:
+    return struct.bl_rna.properties[prop].enum_items[ident].value
+
+
+BEZIER = _enum_value(bpy.types.Keyframe, "interpolation", "BEZIER")
+AUTO_CLAMPED = _enum_value(bpy.types.Keyframe, "handle_left_type", "AUTO_CLAMPED")
+
+
+def track_name(line_id: str) -> str:
+    return PREFIX + str(line_id)
+
+
+def data_path(key_name: str) -> str:
+    return f'key_blocks["{bpy.utils.escape_identifier(key_name)}"].value'
+
+
+def _lafal_tracks(ad):
+    return [t for t in ad.nla_tracks if t.name.startswith(PREFIX)] if ad else []
+
+
+def _track_action(track):
+    return track.strips[0].action if len(track.strips) else None
+
+
+def fill_fcurve(fcurves, path: str, frames, values):
+    """One F-Curve with len(frames) Bézier keys, written in bulk."""
+    fc = fcurves.new(path)
+    n = len(frames)
+    kp = fc.keyframe_points
+    kp.add(n)
+    co = np.empty(2 * n, dtype=np.float32)
+    co[0::2] = frames
+    co[1::2] = values
+    kp.foreach_set("co", co)
+    kp.foreach_set("interpolation", np.full(n, BEZIER, dtype=np.int32))
+    kp.foreach_set("handle_left_type", np.full(n, AUTO_CLAMPED, dtype=np.int32))
+    kp.foreach_set("handle_right_type", np.full(n, AUTO_CLAMPED, dtype=np.int32))
+    fc.update()  # sorts and recomputes the auto-clamped handles
+    return fc
+
+
+def _remove_track(ad, track) -> None:
+    actions = [s.action for s in track.strips if s.action]
+    ad.nla_tracks.remove(track)
+    for act in actions:
+        if act.users == 0:
+            bpy.data.actions.remove(act)
+
+
+def line_ids(key) -> list[str]:
+    ad = key.animation_data
+    return [t.name[len(PREFIX):] for t in _lafal_tracks(ad) if t.name != REST]
+
+
+def line_action(key, line_id: str):
+    ad = key.animation_data
+    for t in _lafal_tracks(ad):
+        if t.name == track_name(line_id):
+            return _track_action(t)
+    return None
+
+
+def line_frame_range(key, line_id: str):
+    act = line_action(key, line_id)
+    return tuple(act.frame_range) if act else None
+
+
+def _driven_paths(ad) -> set[str]:
+    paths = set()
+    for t in _lafal_tracks(ad):
+        if t.name != REST and _track_action(t):
+            paths.update(fc.data_path for fc in compat.action_fcurves(_track_action(t)))
+    return paths
+
+
+def _sync_rest(key, added: set[str] | None = None) -> None:
+    """Make the rest track the lowest Lafal track and key every driven channel at 0 in it.
+
+    ``added``: only these paths are new (a line was written): skip the full scan and the pruning."""
+    ad = key.animation_data
+    tracks = _lafal_tracks(ad)
+    paths = set(added) if added is not None else _driven_paths(ad)
+    rest = next((t for t in tracks if t.name == REST), None)
+    if not paths:
+        if rest:
+            _remove_track(ad, rest)
+        return
+    if rest is None or tracks[0] != rest:
+        if added is not None:
+            paths = _driven_paths(ad)
+        # NLA tracks can only be appended on top: rebuild the Lafal stack (the actions stay).
+        lines = [(t.name, _track_action(t)) for t in tracks if t.name != REST]
+        for t in tracks:
+            if t.name == REST:
+                _remove_track(ad, t)
+            else:
+                ad.nla_tracks.remove(t)
+        act, slot = compat.new_action_for(key, REST)
+        act[LINE_PROP] = ""
+        _add_track(ad, REST, act, slot, "HOLD")
+        for name, line_act in lines:
+            if line_act:
+                _add_track(ad, name, line_act, _first_slot(line_act), "NOTHING")
+        rest = _lafal_tracks(ad)[0]
+    act = _track_action(rest)
+    have = {fc.data_path for fc in compat.action_fcurves(act)}
+    fcurves = compat.fcurve_collection(act, _first_slot(act))
+    for path in sorted(paths - have):
+        fill_fcurve(fcurves, path, (0.0, 1.0), (0.0, 0.0))
+    if added is None:
+        for fc in list(compat.action_fcurves(act)):
+            if fc.data_path not in paths:
+                fcurves.remove(fc)
+
+
+def _first_slot(action):
+    slots = getattr(action, "slots", None)
+    return slots[0] if slots is not None and len(slots) else None
+
+
+def _add_track(ad, name, action, slot, extrapolation):
+    track = ad.nla_tracks.new()
+    track.name = name
+    strip = track.strips.new(name, int(round(action.frame_range[0])), action)
+    compat.assign_strip_slot(strip, slot)
+    strip.extrapolation = extrapolation
+    strip.blend_type = "REPLACE"
+    return track
+
+
+def write_line(key, line_id: str, curves: dict) -> "bpy.types.Action":
+    """Replace line ``line_id`` on Key ``key`` with ``curves`` = {shape key name: (frames, values)}."""
+    ad = key.animation_data or key.animation_data_create()
+    clear_line(key, line_id, sync=False)
+    name = track_name(line_id)
+    act, slot = compat.new_action_for(key, name)
+    act[LINE_PROP] = str(line_id)
+    fcurves = compat.fcurve_collection(act, slot)
+    lo, hi = float("inf"), float("-inf")
+    for key_name, (frames, values) in curves.items():
+        fill_fcurve(fcurves, data_path(key_name), frames, values)
+        lo, hi = min(lo, float(np.min(frames))), max(hi, float(np.max(frames)))
+    if curves:
+        # A manual whole-frame range: the NLA strip then starts exactly where the action does (no time shift).
+        act.use_frame_range = True
+        act.frame_start, act.frame_end = math.floor(lo), max(math.ceil(hi), math.floor(lo) + 1)
+    _add_track(ad, name, act, slot, "NOTHING")
+    _sync_rest(key, {data_path(k) for k in curves})
+    return act
+
+
+def clear_line(key, line_id: str, sync: bool = True) -> bool:
+    ad = key.animation_data
+    found = False
+    for t in _lafal_tracks(ad):
+        if t.name == track_name(line_id):
+            _remove_track(ad, t)
+            found = True
+    if found and sync:
+        _sync_rest(key)
+    return found
+
+
+def clear_all(key) -> int:
+    ad = key.animation_data
+    n = 0
+    for t in _lafal_tracks(ad):
+        n += t.name != REST
+        _remove_track(ad, t)
+    return n
+
+
+def user_overlap(key, curves: dict) -> list[str]:
+    """Shape keys Lafal is about to drive that the Key's own (user) action also keys: the user's keys win there."""
+    ad = key.animation_data
+    act = ad.action if ad else None
+    if act is None or act.get(LINE_PROP) is not None:
+        return []
+    keyed = {fc.data_path for fc in compat.action_fcurves(act)}
+    return sorted(k for k in curves if data_path(k) in keyed)

@@ -1,0 +1,186 @@
+"""One dialogue line from plain values to the scene: plan (core only, no scene change) then write (bpy).
+
+Operators and the batch front end both go through ``plan`` → ``write``. Everything that can fail on bad input
+fails in ``validate_target`` or ``plan``, before the scene is touched.
+"""
+from __future__ import annotations
+
+import inspect
+import os
+from dataclasses import dataclass, field
+
+from ..core.errors import LafalAudioError, LafalError, LafalInputError
+from . import keys, mapping, markers, scene as scene_mod, sound
+
+
+
+@dataclass
+class LineRequest:
+    line_id: str
+    text: str
+    start_frame: int = 1
+    audio: str = ""                # a recording of the line (aligned to the text)
+    guide_voice: bool = False      # no recording: speak the line with the guide voice
+    voice: str = "female"
+    pitch: float | None = None
+    rate: float = 1.0
+    audio_dir: str = ""            # where the guide voice WAV goes
+    controls: dict = field(default_factory=dict)
+    markers: bool = False
+
+
+@dataclass
+class Plan:
+    request: LineRequest
+    analysis: dict
+    animation: dict
+    fps: float
+    sound_path: str = ""
+    info: list[str] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)
+
+
+def validate_target(obj) -> None:
+    """Raise LafalInputError with a sentence when ``obj`` cannot receive lip sync."""
+    if obj is None:
+        raise LafalInputError("Choose a target object: select the face mesh or set it in the Lafal panel.")
+    if obj.type != "MESH":
+        raise LafalInputError(f"The target {obj.name!r} is a {obj.type.lower()}, not a mesh with shape keys.")
+    sk = obj.data.shape_keys
+    if sk is None or len(sk.key_blocks) < 2:
+        raise LafalInputError(f"The mesh {obj.name!r} has no shape keys to animate; add Lafal's face or a rig "
+                              "with mouth shape keys.")
+
+
+def mapped_rows(obj, rows) -> list[tuple[str, str, float]]:
+    """Rows whose key exists on the mesh; error when none remain."""
+    names = set(obj.data.shape_keys.key_blocks.keys())
+    ok = [(s, k, w) for s, k, w in rows if k in names]
+    if not ok:
+        raise LafalInputError(f"No Lafal channel is mapped to a shape key of {obj.name!r}; run Auto-map or pick "
+                              "a rig preset.")
+    return ok
+
+
+def _audio_module():
+    try:
+        from ..core import audio
+    except ImportError:
+        return None
+    return audio if hasattr(audio, "speak") and hasattr(audio, "align") else None
+
+
+def audio_available() -> bool:
+    return _audio_module() is not None
+
+
+def _animate(analysis, fps, start_frame, controls):
+    from ..core import coart
+    params = inspect.signature(coart.animate).parameters
+    accepts_any = any(p.kind is p.VAR_KEYWORD for p in params.values())
+    kw = {k: v for k, v in controls.items() if v is not None and (accepts_any or k in params)}
+    return coart.animate(analysis, fps=fps, start_frame=start_frame, **kw)
+
+
+def plan(req: LineRequest, fps: float) -> Plan:
+    from ..core import analyze
+    text = (req.text or "").strip()
+    if not text:
+        raise LafalInputError("The dialogue text is empty; type the line to lip-sync.")
+    if not str(req.line_id).strip() or any(c in str(req.line_id) for c in '"\\'):
+        raise LafalInputError("The line id must be a non-empty name without quotes or backslashes.")
+    info, warnings = [], []
+    sound_path = ""
+    if req.audio:
+        path = os.path.abspath(req.audio)
+        if not os.path.isfile(path):
+            raise LafalAudioError(f"The recording {req.audio} does not exist.")
+        audio = _audio_module()
+        if audio is not None:
+            analysis = audio.align(path, text)
+            warnings += list(analysis.get("warnings") or [])
+        else:
+            analysis = analyze.analyze(text, rate=req.rate)
+            warnings.append("Audio alignment is not available in this build: timings come from the text.")
+        sound_path = path
+    elif req.guide_voice:
+        audio = _audio_module()
+        if audio is None:
+            analysis = analyze.analyze(text, rate=req.rate)
+            warnings.append("The guide voice is not available in this build: no sound strip.")
+        else:
+            out_dir = req.audio_dir or os.getcwd()
+            os.makedirs(out_dir, exist_ok=True)
+            safe = "".join(c if c.isalnum() or c in "-_" else "_" for c in str(req.line_id))
+            sound_path = os.path.join(out_dir, f"lafal_{safe}.wav")
+            kw = {"rate": req.rate, "voice": req.voice}
+            if req.pitch is not None:
+                kw["pitch"] = int(round(req.pitch))
+            analysis = audio.speak(text, sound_path, **kw)
+            info.append(f"Guide voice written to {sound_path}.")
+    else:
+        analysis = analyze.analyze(text, rate=req.rate)
+        info.append("No recording and no guide voice: keys only, no sound strip.")
+    warnings += list(analysis.get("warnings") or [])
+    animation = _animate(analysis, fps, req.start_frame, dict(req.controls))
+    warnings += list(animation.get("warnings") or [])
+    return Plan(req, analysis, animation, fps, sound_path, info, list(dict.fromkeys(warnings)))
+
+
+def _limits(obj) -> dict:
+    return {kb.name: (kb.slider_min, kb.slider_max) for kb in obj.data.shape_keys.key_blocks}
+
+
+def curves_for(obj, p: Plan, rows) -> dict:
+    """The per-shape-key curves of a planned line (no scene change); error when the mapping yields nothing."""
+    curves = mapping.key_curves(p.animation, rows, _limits(obj))
+    if not curves:
+        raise LafalInputError(f"The mapped channels give no curves for line {p.request.line_id}; check the mapping.")
+    return curves
+
+
+def write(scene, obj, p: Plan, rows, curves: dict | None = None) -> dict:
+    """Write a planned line: keys, sound strip, markers, frame range. Returns a summary."""
+    key = obj.data.shape_keys
+    curves = curves if curves is not None else curves_for(obj, p, rows)
+    warnings = list(p.warnings)
+    clash = keys.user_overlap(key, curves)
+    if clash:
+        warnings.append(f"Your own action on {key.name} also keys {', '.join(clash)}; your keys win there.")
+    act = keys.write_line(key, p.request.line_id, curves)
+    first, last = act.frame_range
+    strip = None
+    if p.sound_path:
+        strip = sound.add_line(scene, p.request.line_id, p.sound_path, p.request.start_frame,
+                               p.analysis.get("duration"))
+        last = max(last, strip.frame_final_end)
+    else:
+        sound.remove_line(scene, p.request.line_id)
+    n_markers = 0
+    if p.request.markers:
+        words = [(w["text"], p.request.start_frame + w["start"] * p.fps) for w in p.analysis.get("words", [])]
+        n_markers = markers.add_words(scene, p.request.line_id, words)
+    else:
+        markers.remove_line(scene, p.request.line_id)
+    scene_mod.extend_range(scene, first, last)
+    n_keys = sum(len(f) for f, _ in curves.values())
+    return {"line": p.request.line_id, "action": act.name, "frames": (first, last), "keys": n_keys,
+            "shape_keys": len(curves), "strip": strip.name if strip else None, "markers": n_markers,
+            "warnings": warnings, "info": list(p.info)}
+
+
+def clear(scene, obj, line_id: str | None = None) -> int:
+    """Remove one line (or every Lafal line when ``line_id`` is None) from ``obj`` and the scene."""
+    key = obj.data.shape_keys if obj is not None and obj.type == "MESH" else None
+    ids = keys.line_ids(key) if key is not None and line_id is None else [line_id] if line_id else []
+    n = 0
+    for lid in ids:
+        if key is not None:
+            n += keys.clear_line(key, lid)
+        sound.remove_line(scene, lid)
+        markers.remove_line(scene, lid)
+    return n
+
+
+__all__ = ["LineRequest", "Plan", "validate_target", "mapped_rows", "plan", "write", "clear", "audio_available",
+           "LafalError"]

@@ -1,0 +1,126 @@
+"""The Lafal sidebar panel (3D View ▸ Sidebar ▸ Lafal). Layout only: no logic in draw."""
+from __future__ import annotations
+
+import bpy
+
+
+class LAFAL_UL_mapping(bpy.types.UIList):
+    bl_idname = "LAFAL_UL_mapping"
+
+    def draw_item(self, context, layout, data, item, icon, active_data, active_propname, index):
+        target = data.resolved_target(context)
+        row = layout.row(align=True)
+        row.label(text=item.source)
+        if target is not None and target.type == "MESH" and target.data.shape_keys:
+            row.prop_search(item, "key", target.data.shape_keys, "key_blocks", text="")
+        else:
+            row.prop(item, "key", text="")
+        row.prop(item, "weight", text="")
+
+
+class LAFAL_PT_main(bpy.types.Panel):
+    bl_idname = "LAFAL_PT_main"
+    bl_label = "Lafal Lip Sync"
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "Lafal"
+
+    def draw(self, context):
+        s = context.scene.lafal
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        layout.prop(s, "target")
+        layout.prop(s, "line_id")
+        layout.prop(s, "text_source", expand=True)
+        if s.text_source == "TEXT":
+            layout.prop(s, "text_block")
+        else:
+            layout.prop(s, "text")
+        layout.prop(s, "start_frame")
+        layout.prop(s, "rate")
+        row = layout.row(align=True)
+        row.scale_y = 1.4
+        row.operator("lafal.generate", icon="PLAY_SOUND")
+        row = layout.row(align=True)
+        row.operator("lafal.clear", icon="X")
+        row.operator("lafal.add_face", icon="MONKEY")
+
+
+class LAFAL_PT_sound(bpy.types.Panel):
+    bl_idname = "LAFAL_PT_sound"
+    bl_label = "Sound"
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "Lafal"
+    bl_parent_id = "LAFAL_PT_main"
+
+    def draw(self, context):
+        s = context.scene.lafal
+        layout = self.layout
+        layout.use_property_split = True
+        layout.prop(s, "audio")
+        col = layout.column()
+        col.active = not s.audio
+        col.prop(s, "guide_voice")
+        sub = col.column()
+        sub.active = s.guide_voice
+        sub.prop(s, "voice")
+        sub.prop(s, "pitch")
+        sub.prop(s, "audio_dir")
+        layout.prop(s, "markers")
+
+
+class LAFAL_PT_mapping(bpy.types.Panel):
+    bl_idname = "LAFAL_PT_mapping"
+    bl_label = "Channel Mapping"
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "Lafal"
+    bl_parent_id = "LAFAL_PT_main"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw(self, context):
+        s = context.scene.lafal
+        layout = self.layout
+        row = layout.row(align=True)
+        row.prop(s, "preset", text="")
+        row.operator("lafal.automap", text="Auto-map", icon="LINKED")
+        layout.template_list("LAFAL_UL_mapping", "", s, "mapping", s, "mapping_index", rows=6)
+
+
+class LAFAL_PT_controls(bpy.types.Panel):
+    bl_idname = "LAFAL_PT_controls"
+    bl_label = "Controls"
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "Lafal"
+    bl_parent_id = "LAFAL_PT_main"
+
+    def draw(self, context):
+        s = context.scene.lafal
+        layout = self.layout
+        layout.use_property_split = True
+        for name in ("intensity", "jaw", "lips", "anticipation", "smoothing"):
+            layout.prop(s, name, slider=True)
+        layout.prop(s, "style")
+
+
+class LAFAL_MT_menu(bpy.types.Menu):
+    """Object ▸ Lafal Lip Sync: puts the operators in a menu so F3 (menu search) finds them."""
+    bl_idname = "LAFAL_MT_menu"
+    bl_label = "Lafal Lip Sync"
+
+    def draw(self, context):
+        layout = self.layout
+        layout.operator("lafal.generate", icon="PLAY_SOUND")
+        layout.operator("lafal.clear", icon="X")
+        layout.operator("lafal.automap", icon="LINKED")
+        layout.operator("lafal.add_face", icon="MONKEY")
+
+
+def draw_menu_entry(self, context):
+    self.layout.menu(LAFAL_MT_menu.bl_idname)
+
+
+classes = (LAFAL_MT_menu, LAFAL_UL_mapping, LAFAL_PT_main, LAFAL_PT_sound, LAFAL_PT_mapping, LAFAL_PT_controls)

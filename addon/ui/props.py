@@ -1,0 +1,100 @@
+"""Scene settings of the Lafal panel (``scene.lafal``)."""
+from __future__ import annotations
+
+import bpy
+from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty,
+                       StringProperty)
+
+from ..blender import mapping
+
+_PRESET_ITEMS: list = []  # Blender needs the enum item strings kept alive
+
+
+def _preset_items(self, context):
+    _PRESET_ITEMS[:] = [(mapping.AUTO, "Auto-match", "FACS names, then ARKit aliases, then viseme rigs")]
+    _PRESET_ITEMS.extend((n, n.replace("_", " ").title() if n != "arkit" else "ARKit", f"Rig preset {n}.tsv")
+                         for n in mapping.preset_names())
+    return _PRESET_ITEMS
+
+
+def _is_mesh(self, obj):
+    return obj.type == "MESH"
+
+
+class LafalMapRow(bpy.types.PropertyGroup):
+    source: StringProperty(name="Channel", description="Lafal channel (FACS) or viseme:<class>")
+    key: StringProperty(name="Shape Key", description="The shape key this channel drives (empty: not driven)")
+    weight: FloatProperty(name="Weight", default=1.0, soft_min=-1.0, soft_max=2.0,
+                          description="The key's value is the sum of weight × channel")
+
+
+class LafalSettings(bpy.types.PropertyGroup):
+    target: PointerProperty(name="Target", type=bpy.types.Object, poll=_is_mesh,
+                            description="Mesh with the mouth shape keys (empty: the active mesh)")
+    line_id: StringProperty(name="Line", default="1",
+                            description="Name of the dialogue line; generating it again replaces it")
+    text_source: EnumProperty(name="Text From", items=[
+        ("FIELD", "Field", "Type the line"),
+        ("TEXT", "Text Block", "One dialogue line per line of a Text data-block (long scripts)")])
+    text: StringProperty(name="Text", default="", description="The Indonesian dialogue line")
+    text_block: PointerProperty(name="Text Block", type=bpy.types.Text)
+    audio: StringProperty(name="Recording", subtype="FILE_PATH",
+                          description="A recording of the line: the mouth is aligned to it and a sound strip plays it")
+    guide_voice: BoolProperty(name="Guide Voice", default=True,
+                              description="Without a recording, speak the line with Lafal's offline voice")
+    voice: EnumProperty(name="Voice", items=[("female", "Female", ""), ("male", "Male", "")])
+    pitch: IntProperty(name="Pitch", default=50, min=0, max=99, description="Guide voice pitch")
+    audio_dir: StringProperty(name="Output Folder", subtype="DIR_PATH",
+                              description="Where the guide voice WAV goes (empty: beside the .blend, else a user folder)")
+    preset: EnumProperty(name="Rig Preset", items=_preset_items,
+                         description="How channels are matched to the rig's shape keys")
+    mapping: CollectionProperty(type=LafalMapRow)
+    mapping_index: IntProperty(default=0)
+    start_frame: IntProperty(name="Start Frame", default=1, description="Frame where the line starts")
+    rate: FloatProperty(name="Speaking Rate", default=1.0, min=0.5, max=2.0, description="1 = normal speed")
+    intensity: FloatProperty(name="Intensity", default=1.0, min=0.0, max=2.0,
+                             description="Overall strength of the mouth shapes (values end in 0..intensity)")
+    jaw: FloatProperty(name="Jaw", default=1.0, min=0.0, max=2.0, description="Gain on the jaw opening")
+    lips: FloatProperty(name="Lips", default=1.0, min=0.0, max=2.0, description="Gain on the lip shapes")
+    anticipation: FloatProperty(name="Anticipation", default=0.04, min=0.0, max=0.25, step=1, precision=3,
+                                unit="TIME_ABSOLUTE", description="Seconds the mouth leads the sound")
+    smoothing: FloatProperty(name="Smoothing", default=0.5, min=0.0, max=1.0,
+                             description="0 = crisp transitions, 1 = soft")
+    style: EnumProperty(name="Style", items=[
+        ("natural", "Natural", "Conversational articulation"),
+        ("clear", "Clear", "Hyper-articulated, for teaching")])
+    markers: BoolProperty(name="Word Markers", default=False, description="Put a timeline marker at each word")
+
+    def resolved_target(self, context):
+        if self.target is not None:
+            return self.target
+        obj = context.active_object
+        return obj if obj is not None and obj.type == "MESH" else None
+
+    def controls(self) -> dict:
+        return {"intensity": self.intensity, "jaw": self.jaw, "lips": self.lips, "anticipation": self.anticipation,
+                "smoothing": self.smoothing, "style": self.style}
+
+    def mapping_rows(self) -> list[tuple[str, str, float]]:
+        return [(r.source, r.key, r.weight) for r in self.mapping if r.key]
+
+    def set_mapping(self, rows) -> None:
+        self.mapping.clear()
+        mapped = {src for src, _, _ in rows}
+        for src, key, weight in rows:
+            r = self.mapping.add()
+            r.source, r.key, r.weight = src, key, weight
+        for ch in mapping.channels():  # unmapped channels stay visible so the user can pick a key
+            if ch not in mapped:
+                self.mapping.add().source = ch
+
+
+classes = (LafalMapRow, LafalSettings)
+
+
+def register_props():
+    bpy.types.Scene.lafal = PointerProperty(type=LafalSettings)
+
+
+def unregister_props():
+    del bpy.types.Scene.lafal

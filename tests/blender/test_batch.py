@@ -1,0 +1,101 @@
+"""Headless front end: python -m addon.batch / tools/lafal_blender.py."""
+import subprocess
+import sys
+
+import pytest
+
+bpy = pytest.importorskip("bpy")
+
+from conftest import ROOT, make_test_face  # noqa: E402
+from addon import batch  # noqa: E402
+from addon.blender import compat, keys  # noqa: E402
+
+
+@pytest.fixture
+def face_blend(tmp_path):
+    obj = make_test_face("LafalFace")
+    cam = bpy.data.objects.new("Cam", bpy.data.cameras.new("Cam"))
+    bpy.context.scene.collection.objects.link(cam)
+    cam.location = (0, -4, 0)
+    cam.rotation_euler = (1.5708, 0, 0)
+    bpy.context.scene.camera = cam
+    path = tmp_path / "face.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(path))
+    assert obj.name == "LafalFace"
+    return path
+
+
+def test_text_to_blend(face_blend, tmp_path):
+    out = tmp_path / "out" / "line.blend"
+    assert batch.main(["--text", "ayah membaca koran", "--blend", str(face_blend), "--out", str(out),
+                       "--fps", "30", "--start-frame", "10", "--markers"]) == 0
+    assert out.is_file()
+    bpy.ops.wm.open_mainfile(filepath=str(out))
+    scene = bpy.context.scene
+    assert scene.render.fps == 30 and scene.frame_start == 10
+    key = bpy.data.objects["LafalFace"].data.shape_keys
+    assert keys.line_ids(key) == ["1"]
+    assert keys.line_frame_range(key, "1")[0] == 10
+    assert len(scene.timeline_markers) == 3
+
+
+def test_shot_list(face_blend, tmp_path):
+    shots = tmp_path / "shots.tsv"
+    shots.write_text("# shots\nid\ttext\taudio\tstart\nA\tayah membaca koran\t\t1\nB\tibu membuatkan susu\t\t\n"
+                     "C\tbibi sedang mencuci baju\t\t400\n", encoding="utf-8")
+    out = tmp_path / "shots.blend"
+    assert batch.main(["--shots", str(shots), "--blend", str(face_blend), "--out", str(out)]) == 0
+    bpy.ops.wm.open_mainfile(filepath=str(out))
+    key = bpy.data.objects["LafalFace"].data.shape_keys
+    assert keys.line_ids(key) == ["A", "B", "C"]
+    a, b, c = (keys.line_frame_range(key, i) for i in "ABC")
+    assert a[0] == 1 and b[0] > a[1] and c[0] == 400
+    assert bpy.context.scene.frame_end >= c[1]
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--text", "   "], "empty"),
+    (["--text", "ayah", "--blend", "/nope/x.blend"], "does not exist"),
+    (["--text", "ayah", "--resolution", "big"], "resolution"),
+    (["--text", "ayah", "--render", "x.gif"], ".mp4"),
+    (["--text", "ayah", "--audio", "/nope.wav"], "does not exist"),
+    (["--shots", "/nope/shots.tsv"], "does not exist"),
+    (["--text", "ayah", "--engine", "povray", "--blend", "{blend}"], "engine"),
+    (["--text", "ayah", "--target", "Ghost", "--blend", "{blend}"], "Ghost"),
+    (["--text", "ayah", "--preset", "nope", "--blend", "{blend}"], "preset"),
+    (["--text", "ayah", "--anticipation", "9", "--blend", "{blend}"], "anticipation"),
+])
+def test_bad_input_exit_2_one_sentence(face_blend, capsys, argv, words):
+    argv = [a.replace("{blend}", str(face_blend)) for a in argv]
+    assert batch.main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error: ") and words in err[0], err
+
+
+def test_shot_list_errors(tmp_path, capsys):
+    bad = tmp_path / "bad.tsv"
+    bad.write_text("id\ttext\tstart\nA\tayah\tnext\n", encoding="utf-8")
+    assert batch.main(["--shots", str(bad)]) == 2
+    assert "start frame" in capsys.readouterr().err
+    dup = tmp_path / "dup.tsv"
+    dup.write_text("id\ttext\nA\tayah\nA\tibu\n", encoding="utf-8")
+    assert batch.main(["--shots", str(dup)]) == 2
+    assert "twice" in capsys.readouterr().err
+
+
+def test_module_cli_bad_input_no_traceback():
+    r = subprocess.run([sys.executable, "-m", "addon.batch", "--text", ""], cwd=ROOT, capture_output=True,
+                       text=True, timeout=120)
+    assert r.returncode == 2
+    lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
+    assert lines[-1].startswith("error: ") and "Traceback" not in r.stderr
+
+
+def test_blender_script_parses_args_after_dashdash(face_blend, tmp_path, monkeypatch):
+    out = tmp_path / "script.blend"
+    monkeypatch.setattr(sys, "argv", ["blender", "-b", str(face_blend), "--python", "tools/lafal_blender.py", "--",
+                                      "--text", "ayah", "--blend", str(face_blend), "--out", str(out)])
+    import runpy
+    runpy.run_path(str(ROOT / "tools" / "lafal_blender.py"), run_name="__main__")
+    assert out.is_file()
+    assert len(compat.strips(bpy.context.scene.sequence_editor)) == 0 if bpy.context.scene.sequence_editor else True
