@@ -14,6 +14,7 @@ EXT_ARGS  ?=
 
 venv: $(STAMP)
 $(STAMP): requirements.txt
+	bash tools/install_system_deps.sh
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --upgrade pip >/dev/null
 	$(PY) -m pip install -r requirements.txt
@@ -27,6 +28,7 @@ test-core: $(STAMP)
 	$(PY) -m pytest -q tests/core; rc=$$?; if [ $$rc -eq 5 ]; then exit 0; fi; exit $$rc
 
 $(LTS_STAMP): requirements.txt
+	bash tools/install_system_deps.sh
 	$(PYTHON) -m venv $(LTS_VENV)
 	$(LTS_PY) -m pip install --upgrade pip >/dev/null
 	$(LTS_PY) -m pip install "bpy>=4.5,<4.6" "numpy>=1.26,<2" $$(grep -v -e '^bpy' -e '^numpy' -e '^#' requirements.txt)
