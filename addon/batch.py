@@ -205,6 +205,9 @@ def run(args) -> int:
     if args.out:
         os.makedirs(out_dir, exist_ok=True)
         bpy.ops.wm.save_as_mainfile(filepath=os.path.abspath(args.out), compress=True)
+        # Sound paths relative to the .blend, so the folder can be moved or shared as a whole.
+        bpy.ops.file.make_paths_relative()
+        bpy.ops.wm.save_mainfile(compress=True)
         print(f"saved {args.out}")
     if args.render:
         render(scene, args.render, engine, resolution, with_audio=any(r["strip"] for r in results))

@@ -33,7 +33,7 @@ def _check_start(start_frame) -> int:
 def run_passes(analysis: dict, fps: float, start_frame: int, controls: Controls) -> dict:
     """All passes; returns the intermediate results (for tests and the report)."""
     timed = timings.read(analysis)
-    plan = segments.plan(timed, timings.duration(analysis, timed), controls)
+    plan = segments.plan(timed, timings.duration(analysis, timed), controls, fps)
     n = int(math.ceil(plan.end_time * fps)) + 1
     frames = np.arange(start_frame, start_frame + n)
 

@@ -19,7 +19,7 @@ import numpy as np
 
 from .. import tables
 from ..errors import LafalDataError
-from . import targets
+from . import hold, targets
 
 RULES = ("at_most", "at_least", "exact")
 RELAX = 0.12  # seconds to relax into / out of a long pause
@@ -100,6 +100,52 @@ def pause_gain(t: np.ndarray, pauses, lead: float) -> np.ndarray:
     return g
 
 
+def closure_spans(s_f, e_f, seg_lo, seg_hi):
+    """Vectorised ``closure_frames``: first and last closure frame (inclusive) of every phoneme (arrays in frames)."""
+    lo_i, hi_i = np.ceil(s_f - 1e-9), np.floor(e_f + 1e-9)
+    near = np.floor(0.5 * (s_f + e_f) + 0.5)
+    empty = lo_i > hi_i
+    lo_i, hi_i = np.where(empty, near, lo_i), np.where(empty, near, hi_i)
+    m_lo, m_hi = np.ceil(seg_lo - 1e-9), np.floor(seg_hi + 1e-9)
+    b_lo, b_hi = np.maximum(lo_i, m_lo), np.minimum(hi_i, m_hi)
+    last = np.where(b_lo <= b_hi, b_hi, lo_i)          # the last closed frame before the release
+    first = np.where((m_lo <= m_hi) & (m_lo <= last), m_lo, last)
+    return first.astype(np.int64), last.astype(np.int64)
+
+
+def _separate(first: np.ndarray, last: np.ndarray):
+    """Constrained phonemes in a row ("mf", "mb") must not share a frame (the later one would undo the earlier one):
+    the later span starts after the earlier one ends; if nothing would be left of it, the earlier one ends a frame
+    before the later one's last frame instead. Spans in phoneme order (arrays of frames, inclusive)."""
+    first, last = first.copy(), last.copy()
+    for k in np.flatnonzero(first[1:] <= last[:-1]).tolist():
+        if first[k + 1] > last[k]:      # already fixed by an earlier step
+            continue
+        if last[k] + 1 <= last[k + 1]:
+            first[k + 1] = last[k] + 1
+        elif last[k + 1] - 1 >= first[k]:
+            last[k], first[k + 1] = last[k + 1] - 1, last[k + 1]
+    return first, last
+
+
+def _ranges(first: np.ndarray, last: np.ndarray):
+    """Concatenated integer ranges first..last (inclusive) and the index of the range each element belongs to."""
+    counts = np.maximum(last - first + 1, 0)
+    owner = np.repeat(np.arange(len(first)), counts)
+    offs = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+    return first[owner] + offs, owner
+
+
+def _pull(values, idx, tgt, rule_list, w=None):
+    """Apply the rules on rows ``idx`` (targets ``tgt`` per row); ``w`` pulls only part of the way."""
+    for j, rule in rule_list:
+        v = values[idx, j]
+        t = tgt[:, j]
+        new = np.minimum(v, t) if rule == "at_most" else np.maximum(v, t) if rule == "at_least" else t
+        values[idx, j] = new if w is None else v + w * (new - v)
+    return values
+
+
 def apply(values, cls_w, frames, start_frame, fps, timed, plan, controls, scaled_target):
     """Run every constraint in place. Returns (mandatory key mask (frames, C), closure frames per phoneme)."""
     n_f = len(frames)
@@ -109,33 +155,48 @@ def apply(values, cls_w, frames, start_frame, fps, timed, plan, controls, scaled
     values *= g[:, None]
     cls_w *= g[:, None]
     cls_w[:, 0] += 1.0 - g
+    rest = g == 0.0
     mandatory = np.zeros(values.shape, dtype=bool)
-    mandatory[g == 0.0] = True  # rest inside long pauses must come out exact through the keys
+    mandatory[rest] = True  # rest inside long pauses must come out exact through the keys
     rl = rules()
-    seg_of = {sg.phoneme: sg for sg in plan.segments if sg.kind == "phone"}
-    hits: dict[int, list[int]] = {}
-    for i, p in enumerate(timed):
-        if p.viseme not in rl:
+    seg_of = {sg.phoneme: sg for sg in plan.segments if sg.kind == "phone" and sg.constrained}
+    ids = np.array([i for i, p in enumerate(timed) if p.viseme in rl], dtype=np.int64)
+    s_f = np.array([start_frame + timed[i].start * fps for i in ids])
+    e_f = np.array([start_frame + timed[i].end * fps for i in ids])
+    seg = [seg_of.get(i) for i in ids.tolist()]
+    lo_f = np.array([start_frame + sg.start * fps if sg else s for sg, s in zip(seg, s_f)])
+    hi_f = np.array([start_frame + sg.end * fps if sg else e for sg, e in zip(seg, e_f)])
+    first, last = _separate(*closure_spans(s_f, e_f, lo_f, hi_f))
+    first, last = np.maximum(first, f0) - f0, np.minimum(last, f0 + n_f - 1) - f0
+    ok = first <= last
+    ids, first, last = ids[ok], first[ok], last[ok]
+    vis = np.array([timed[i].viseme for i in ids.tolist()], dtype=np.int64)
+    closures = []  # (frame indices, rows of targets, rule list) per class, re-imposed after the hold pass
+    ramp = RAMP * fps
+    for k, (_, rule_list) in rl.items():
+        m_k = vis == k
+        if not m_k.any():
             continue
-        s_f, e_f = start_frame + p.start * fps, start_frame + p.end * fps
-        sg = seg_of.get(i)
-        lo_f, hi_f = (start_frame + sg.start * fps, start_frame + sg.end * fps) if sg else (s_f, e_f)
-        fr = [f for f in closure_frames(s_f, e_f, lo_f, hi_f) if f0 <= f < f0 + n_f]
-        if not fr:
-            continue
-        idx = np.array(fr) - f0
-        tgt = scaled_target(p.symbol)
-        ramp = RAMP * fps
-        near = np.arange(max(0, idx[0] - int(ramp)), min(n_f, idx[-1] + int(ramp) + 1))
-        dist = np.maximum(idx[0] - near, near - idx[-1]).clip(0)
-        w = np.clip(1.0 - dist / ramp, 0.0, 1.0) if ramp > 0 else (dist == 0).astype(float)
-        sub = values[near].copy()
-        apply_rule(sub, tgt, rl[p.viseme][1])
-        values[near] += w[:, None] * (sub - values[near])
+        fk, lk = first[m_k], last[m_k]
+        T = np.stack([scaled_target(timed[i].symbol) for i in ids[m_k].tolist()])
+        # frames next to a closure are pulled part of the way (no one-frame jumps at high frame rates)
+        for o in range(int(ramp), 0, -1):
+            w = 1.0 - o / ramp
+            for side in (fk - o, lk + o):
+                m = (side >= 0) & (side < n_f)
+                _pull(values, side[m], T[m], rule_list, w)
+        idx, owner = _ranges(fk, lk)
+        closures.append((idx, T[owner], rule_list))
         cls_w[idx] = 0.0
-        cls_w[idx, p.viseme] = 1.0
-        for j, _ in rl[p.viseme][1]:
+        cls_w[idx, k] = 1.0
+        for j, _ in rule_list:
             mandatory[idx, j] = True
-        hits[i] = fr
+    for idx, T, rule_list in closures:
+        _pull(values, idx, T, rule_list)
+    hits = {i: list(range(a + f0, b + f0 + 1)) for i, a, b in zip(ids.tolist(), first.tolist(), last.tolist())}
+    hold.apply(values, hold.frames_for(controls.effective_min_hold, fps))
+    for idx, T, rule_list in closures:  # the hold pass may not undo a closure or a labiodental contact
+        _pull(values, idx, T, rule_list)
+    values[rest] = 0.0
     np.clip(values, 0.0, controls.intensity, out=values)
     return mandatory, hits

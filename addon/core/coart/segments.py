@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import phonemes
-from . import targets
+from . import hold, targets
 from .timings import SIL, Timed
 
 DIPHTHONGS = {"au": ("a", "u"), "ai": ("a", "i"), "oi": ("o", "i")}
@@ -61,7 +61,16 @@ def _phone_segments(i: int, p: Timed, lead: float) -> list[Segment]:
     return [Segment(s, e, p.symbol, "phone", p.viseme, i)]
 
 
-def plan(timed: list[Timed], total: float, controls) -> Plan:
+def min_hold_seconds(controls, fps: float | None) -> float:
+    """The shortest segment: min_hold, stretched to the whole frames of the hold pass (coart/hold.py) so a vowel
+    between two closures keeps at least that many frames of its own."""
+    m = controls.effective_min_hold
+    if fps is None or m <= 0:
+        return m
+    return max(m, hold.frames_for(m, fps) / fps)
+
+
+def plan(timed: list[Timed], total: float, controls, fps: float | None = None) -> Plan:
     lead = controls.anticipation
     segs: list[Segment] = []
     pauses, held = [], []
@@ -92,7 +101,7 @@ def plan(timed: list[Timed], total: float, controls) -> Plan:
     seq.append(SIL)
     seq_t.append((timed[-1].end, end_time))
     diphones = [(seq[k], seq[k + 1], seq_t[k][0], seq_t[k][1]) for k in range(len(seq) - 1)]
-    merged = _enforce_min_hold(segs, controls.effective_min_hold)
+    merged = _enforce_min_hold(segs, min_hold_seconds(controls, fps))
     return Plan(segs, pauses, held, diphones, end_time, merged)
 
 
@@ -106,12 +115,13 @@ def _enforce_min_hold(segs: list[Segment], min_hold: float) -> list[int]:
     merged: list[int] = []
     if min_hold <= 0:
         return merged
-    i = 1
-    while i < len(segs) - 1:
+    # only segments that start short need work: lending stops at min_hold and merging only lengthens
+    dur = np.array([s.end - s.start for s in segs])
+    for i in np.flatnonzero(dur[1:-1] < min_hold - 1e-9).tolist():
+        i += 1
         s = segs[i]
         need = min_hold - s.duration
         if need <= 1e-9 or s.kind == "glide":
-            i += 1
             continue
         left, right = segs[i - 1], segs[i + 1]
         spare_l = max(0.0, left.duration - min_hold) if left.kind != "glide" else 0.0
@@ -124,7 +134,6 @@ def _enforce_min_hold(segs: list[Segment], min_hold: float) -> list[int]:
         right.start += take_r
         s.end += take_r
         if s.duration >= min_hold - 1e-9 or s.constrained or s.kind == "rest":
-            i += 1
             continue
         # merge into the neighbour with the closer target; constrained neighbours absorb only if both are
         dl, dr = _distance(left.unit, s.unit), _distance(right.unit, s.unit)
@@ -142,6 +151,5 @@ def _enforce_min_hold(segs: list[Segment], min_hold: float) -> list[int]:
         s.kind = "merged"  # dropped below; its neighbours now touch
         segs[i] = left if into_left else right
         segs[i - 1 if into_left else i + 1] = segs[i]
-        i += 1
     segs[:] = [s for k, s in enumerate(segs) if k == 0 or s is not segs[k - 1]]
     return merged
