@@ -56,7 +56,8 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--style", default="natural", choices=("natural", "clear"))
     ap.add_argument("--preset", default=mapping.AUTO, help="rig preset (auto, " + ", ".join(mapping.preset_names())
                     + ") or a TSV file")
-    ap.add_argument("--markers", action="store_true", help="word markers on the timeline")
+    ap.add_argument("--markers", nargs="?", const="words", default="", choices=("words", "syllables"),
+                    help="timeline markers at each word (default) or syllable")
     return ap
 
 

@@ -26,7 +26,7 @@ class LineRequest:
     rate: float = 1.0
     audio_dir: str = ""            # where the guide voice WAV goes
     controls: dict = field(default_factory=dict)
-    markers: bool = False
+    markers: str = ""              # "" (none), "words" or "syllables" (True means "words")
 
 
 @dataclass
@@ -157,9 +157,15 @@ def write(scene, obj, p: Plan, rows, curves: dict | None = None) -> dict:
     else:
         sound.remove_line(scene, p.request.line_id)
     n_markers = 0
-    if p.request.markers:
-        words = [(w["text"], p.request.start_frame + w["start"] * p.fps) for w in p.analysis.get("words", [])]
-        n_markers = markers.add_words(scene, p.request.line_id, words)
+    kind = "words" if p.request.markers is True else (p.request.markers or "")
+    if kind:
+        at = lambda t: p.request.start_frame + t * p.fps  # noqa: E731
+        words = p.analysis.get("words", [])
+        if kind == "syllables":
+            items = [(s["text"], at(s["start"])) for w in words for s in w["syllables"]]
+        else:
+            items = [(w["text"], at(w["start"])) for w in words]
+        n_markers = markers.add_words(scene, p.request.line_id, items)
     else:
         markers.remove_line(scene, p.request.line_id)
     scene_mod.extend_range(scene, first, last)

@@ -63,7 +63,10 @@ class LafalSettings(bpy.types.PropertyGroup):
     style: EnumProperty(name="Style", items=[
         ("natural", "Natural", "Conversational articulation"),
         ("clear", "Clear", "Hyper-articulated, for teaching")])
-    markers: BoolProperty(name="Word Markers", default=False, description="Put a timeline marker at each word")
+    markers: EnumProperty(name="Markers", default="NONE", description="Timeline markers for the line", items=[
+        ("NONE", "No Markers", "No timeline markers"),
+        ("WORDS", "Words", "A timeline marker at each word"),
+        ("SYLLABLES", "Syllables", "A timeline marker at each syllable (for teaching)")])
 
     def resolved_target(self, context):
         if self.target is not None:

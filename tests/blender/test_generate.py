@@ -163,14 +163,6 @@ def test_no_sound_without_recording_or_voice(face):
     assert se is None or len(compat.strips(se)) == 0
 
 
-def test_word_markers(face):
-    bpy.context.scene.lafal.markers = True
-    bpy.ops.lafal.generate(text="ayah membaca koran", line_id="m")
-    names = [m.name for m in bpy.context.scene.timeline_markers]
-    assert names and all(n.startswith("m:") for n in names) and len(names) == 3
-    bpy.context.scene.lafal.markers = False
-
-
 def _call_expect_error(**kw):
     with pytest.raises(RuntimeError) as err:
         bpy.ops.lafal.generate(**kw)
@@ -229,3 +221,17 @@ def test_text_block_lines_become_consecutive_lines(face):
     r2 = keys.line_frame_range(face.data.shape_keys, "sc.2")
     assert r2[0] > r1[1]
     s.text_source = "FIELD"
+
+
+@pytest.mark.parametrize("kind,expected", [("WORDS", ["l1:bapak", "l1:makan"]),
+                                           ("SYLLABLES", ["l1:ba", "l1:pak", "l1:ma", "l1:kan"])])
+def test_word_and_syllable_markers(face, kind, expected):
+    s = bpy.context.scene.lafal
+    s.markers = kind
+    assert bpy.ops.lafal.generate(text="bapak makan", line_id="l1", start_frame=10) == {"FINISHED"}
+    marks = sorted(bpy.context.scene.timeline_markers, key=lambda m: m.frame)
+    assert [m.name for m in marks] == expected
+    assert marks[0].frame == 10 and all(a.frame <= b.frame for a, b in zip(marks, marks[1:]))
+    s.markers = "NONE"
+    assert bpy.ops.lafal.generate(text="bapak makan", line_id="l1", start_frame=10) == {"FINISHED"}
+    assert len(bpy.context.scene.timeline_markers) == 0
