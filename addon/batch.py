@@ -56,6 +56,8 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--style", default="natural", choices=("natural", "clear"))
     ap.add_argument("--preset", default=mapping.AUTO, help="rig preset (auto, " + ", ".join(mapping.preset_names())
                     + ") or a TSV file")
+    ap.add_argument("--lexicon", metavar="TSV", default="",
+                    help="user pronunciation lexicon (word<TAB>respelling) over the built-in one")
     ap.add_argument("--markers", nargs="?", const="words", default="", choices=("words", "syllables"),
                     help="timeline markers at each word (default) or syllable")
     return ap
@@ -188,7 +190,8 @@ def run(args) -> int:
         start = s["start"] if s["start"] is not None else next_start
         req = line.LineRequest(line_id=s["id"], text=s["text"], start_frame=start, audio=s["audio"],
                                guide_voice=args.guide_voice and not s["audio"], voice=args.voice, pitch=args.pitch,
-                               rate=args.rate, audio_dir=audio_dir, controls=controls, markers=args.markers)
+                               rate=args.rate, audio_dir=audio_dir, controls=controls, markers=args.markers,
+                               lexicon=args.lexicon)
         p = line.plan(req, fps)
         curves = line.curves_for(obj, p, rows)
         end = max(float(f.max()) for f, _ in curves.values())

@@ -5,7 +5,6 @@ fails in ``validate_target`` or ``plan``, before the scene is touched.
 """
 from __future__ import annotations
 
-import inspect
 import os
 from dataclasses import dataclass, field
 
@@ -27,6 +26,7 @@ class LineRequest:
     audio_dir: str = ""            # where the guide voice WAV goes
     controls: dict = field(default_factory=dict)
     markers: str = ""              # "" (none), "words" or "syllables" (True means "words")
+    lexicon: str = ""              # a user lexicon TSV (word<TAB>respelling) over the built-in one
 
 
 @dataclass
@@ -76,9 +76,7 @@ def audio_available() -> bool:
 
 def _animate(analysis, fps, start_frame, controls):
     from ..core import coart
-    params = inspect.signature(coart.animate).parameters
-    accepts_any = any(p.kind is p.VAR_KEYWORD for p in params.values())
-    kw = {k: v for k, v in controls.items() if v is not None and (accepts_any or k in params)}
+    kw = {k: v for k, v in controls.items() if v is not None}
     return coart.animate(analysis, fps=fps, start_frame=start_frame, **kw)
 
 
@@ -91,22 +89,26 @@ def plan(req: LineRequest, fps: float) -> Plan:
         raise LafalInputError("The line id must be a non-empty name without quotes or backslashes.")
     info, warnings = [], []
     sound_path = ""
+    lexicon = None
+    if req.lexicon:
+        from ..core.evowel import ELexicon
+        lexicon = ELexicon(user_path=req.lexicon)   # LafalDataError with file and line when malformed
     if req.audio:
         path = os.path.abspath(req.audio)
         if not os.path.isfile(path):
             raise LafalAudioError(f"The recording {req.audio} does not exist.")
         audio = _audio_module()
         if audio is not None:
-            analysis = audio.align(path, text)
+            analysis = audio.align(path, analyze.analyze(text, lexicon=lexicon))
             warnings += list(analysis.get("warnings") or [])
         else:
-            analysis = analyze.analyze(text, rate=req.rate)
+            analysis = analyze.analyze(text, rate=req.rate, lexicon=lexicon)
             warnings.append("Audio alignment is not available in this build: timings come from the text.")
         sound_path = path
     elif req.guide_voice:
         audio = _audio_module()
         if audio is None:
-            analysis = analyze.analyze(text, rate=req.rate)
+            analysis = analyze.analyze(text, rate=req.rate, lexicon=lexicon)
             warnings.append("The guide voice is not available in this build: no sound strip.")
         else:
             out_dir = req.audio_dir or os.getcwd()
@@ -116,10 +118,10 @@ def plan(req: LineRequest, fps: float) -> Plan:
             kw = {"rate": req.rate, "voice": req.voice}
             if req.pitch is not None:
                 kw["pitch"] = int(round(req.pitch))
-            analysis = audio.speak(text, sound_path, **kw)
+            analysis = audio.speak(analyze.analyze(text, rate=req.rate, lexicon=lexicon), sound_path, **kw)
             info.append(f"Guide voice written to {sound_path}.")
     else:
-        analysis = analyze.analyze(text, rate=req.rate)
+        analysis = analyze.analyze(text, rate=req.rate, lexicon=lexicon)
         info.append("No recording and no guide voice: keys only, no sound strip.")
     warnings += list(analysis.get("warnings") or [])
     animation = _animate(analysis, fps, req.start_frame, dict(req.controls))

@@ -75,7 +75,8 @@ class LAFAL_OT_generate(bpy.types.Operator):
             reqs.append(line.LineRequest(
                 line_id=base_id if len(texts) == 1 else f"{base_id}.{i + 1}", text=text, start_frame=start,
                 audio=audio, guide_voice=s.guide_voice and not audio, voice=s.voice, pitch=s.pitch, rate=s.rate,
-                audio_dir=audio_dir, controls=s.controls(), markers={'NONE': ''}.get(s.markers, s.markers.lower())))
+                audio_dir=audio_dir, controls=s.controls(), markers={'NONE': ''}.get(s.markers, s.markers.lower()),
+                lexicon=bpy.path.abspath(s.lexicon) if s.lexicon else ""))
         return reqs
 
     def execute(self, context):

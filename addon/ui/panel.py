@@ -39,6 +39,7 @@ class LAFAL_PT_main(bpy.types.Panel):
             layout.prop(s, "text")
         layout.prop(s, "start_frame")
         layout.prop(s, "rate")
+        layout.prop(s, "lexicon")
         row = layout.row(align=True)
         row.scale_y = 1.4
         row.operator("lafal.generate", icon="PLAY_SOUND")

@@ -38,6 +38,9 @@ class LafalSettings(bpy.types.PropertyGroup):
         ("TEXT", "Text Block", "One dialogue line per line of a Text data-block (long scripts)")])
     text: StringProperty(name="Text", default="", description="The Indonesian dialogue line")
     text_block: PointerProperty(name="Text Block", type=bpy.types.Text)
+    lexicon: StringProperty(name="Lexicon", subtype="FILE_PATH",
+                            description="Your pronunciation lexicon (TSV: word, respelling with é for /e/ and e for "
+                                        "schwa); it overrides Lafal's for the words it lists")
     audio: StringProperty(name="Recording", subtype="FILE_PATH",
                           description="A recording of the line: the mouth is aligned to it and a sound strip plays it")
     guide_voice: BoolProperty(name="Guide Voice", default=True,

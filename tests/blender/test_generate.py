@@ -235,3 +235,23 @@ def test_word_and_syllable_markers(face, kind, expected):
     s.markers = "NONE"
     assert bpy.ops.lafal.generate(text="bapak makan", line_id="l1", start_frame=10) == {"FINISHED"}
     assert len(bpy.context.scene.timeline_markers) == 0
+
+
+def test_user_lexicon_changes_the_reading_and_bad_lexicon_is_one_error(face, tmp_path):
+    from addon.blender import line
+    lex = tmp_path / "lex.tsv"
+    lex.write_text("word\trespelling\nteras\ttêras\n", encoding="utf-8")
+    default = line.plan(line.LineRequest("a", "teras"), 24.0)
+    forced = line.plan(line.LineRequest("a", "teras", lexicon=str(lex)), 24.0)
+    sym = lambda p: [ph["symbol"] for s in p.analysis["words"][0]["syllables"] for ph in s["phonemes"]]  # noqa: E731
+    assert "E" in sym(default) and "E" not in sym(forced) and "e" in sym(forced)
+    bad = tmp_path / "bad.tsv"
+    bad.write_text("word\trespelling\nteras\tkuda\n", encoding="utf-8")
+    before = _snapshot()
+    s = bpy.context.scene.lafal
+    s.lexicon = str(bad)
+    with pytest.raises(RuntimeError) as err:
+        bpy.ops.lafal.generate(text="teras", line_id="lx")
+    s.lexicon = ""
+    assert "bad.tsv" in str(err.value)
+    assert _snapshot() == before
