@@ -2,7 +2,9 @@
 "the recording"; its phoneme events (plosives moved to their closure in that signal) are the ground truth.
 Aligned with the default voice as reference. Prints median / p90 phoneme-boundary error, the share of bilabial
 (b p m) starts inside the true interval, and the same without signal refinement (baseline) in this process.
-Also the word confidence with the right text vs a wrong text (another sentence).
+Then the same on degraded copies of the recording (noise at 20 / 10 dB SNR, reverb, 8 kHz telephone band, DC
+offset, 26 dB quieter; see bench_align_confidence.py). Also the word confidence with the right text vs a wrong
+text (another sentence).
 
 Run: python benchmarks/bench_align_accuracy.py [--variant male:1.2:35]
 """
@@ -16,7 +18,11 @@ import tempfile
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import soundfile as sf  # noqa: E402
+
 from addon.core import audio  # noqa: E402
+from bench_align_confidence import DEGRADE, degrade  # noqa: E402
 from addon.core.analyze import iter_phonemes  # noqa: E402
 
 SENTENCES = "/work/shared/data/table5_sentences.txt"
@@ -63,6 +69,17 @@ def main() -> int:
     print(f"bilabial start inside true interval: {100 * bil:.1f} %")
     print(f"baseline without signal refinement: median {bmed:.1f} ms  p90 {bp90:.1f} ms  bilabial {100 * bbil:.1f} %"
           f"  -> ratio p90 refined/baseline {p90 / bp90:.2f}")
+    rng = np.random.default_rng(3)
+    for d in DEGRADE:
+        dw = []
+        for k, wav in enumerate(wavs):
+            x, sr = sf.read(wav, dtype="float32")
+            y, r = degrade(x, sr, d, rng)
+            dw.append(os.path.join(tmp, f"s{k}_{d}.wav"))
+            sf.write(dw[-1], y, r)
+        dmed, dp90, dbil, dconf = measure(truths, dw, sentences)
+        print(f"  degraded {d:<8} median {dmed:5.1f} ms  p90 {dp90:5.1f} ms  bilabial {100 * dbil:5.1f} %  "
+              f"mean confidence {dconf:.2f}  (p90 ratio to clean {dp90 / p90:.2f})")
     wrong = sentences[1:] + sentences[:1]
     _, _, _, wconf = measure(truths, wavs, wrong)
     print(f"mean word confidence: right text {conf:.2f}, wrong text {wconf:.2f}")

@@ -1,9 +1,11 @@
-"""Alignment speed and memory: a 10-minute recording (the Table-5 sentences repeated, spoken by the male guide
-voice at rate 1.1, pitch 40) aligned to its text on one core. Prints x real time, peak memory (max RSS of this
-process, the recording is made in a child process), and baselines measured here: feature extraction alone on the
-same audio, and multiscale vs full-matrix DTW on a 20 s sample.
+"""Alignment speed and memory: 10- and 30-minute recordings (the Table-5 sentences repeated, spoken by the male
+guide voice at rate 1.1, pitch 40) aligned to their text on one core. Each length runs in its own child process,
+so its peak memory (max RSS) is its own; the recordings are made in further child processes. Prints x real
+time, peak memory, the share of words warned (the audio is correct, so every warning is a false one), and
+baselines measured here: feature extraction alone on the same audio, and multiscale vs full-matrix DTW on a
+20 s sample.
 
-Run: python benchmarks/bench_align_speed.py [--minutes 10]
+Run: python benchmarks/bench_align_speed.py [--minutes 10 30]
 """
 from __future__ import annotations
 
@@ -33,8 +35,15 @@ print(r["duration"])
 
 def main() -> int:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--minutes", type=float, default=10.0)
+    ap.add_argument("--minutes", type=float, nargs="+", default=[10.0, 30.0])
+    ap.add_argument("--one", action="store_true", help=argparse.SUPPRESS)   # run a single length here
     args = ap.parse_args()
+    if not args.one:
+        for m in args.minutes:
+            print(f"--- {m:g} minutes", flush=True)
+            subprocess.check_call([sys.executable, os.path.abspath(__file__), "--one", "--minutes", str(m)])
+        return 0
+    args.minutes = args.minutes[0]
     try:
         os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
     except (AttributeError, OSError):
@@ -57,6 +66,7 @@ def main() -> int:
     out = audio.align(wav, text)
     t_align = time.perf_counter() - t0
     rss1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    n_warn, first, n_words = len(out["warnings"]), out["warnings"][:1], len(out["words"])
 
     x = audio_io.load(wav)
     t0 = time.perf_counter()
@@ -71,7 +81,8 @@ def main() -> int:
     dtw.multiscale(a, b)
     t_ms = time.perf_counter() - t0
     conf = np.array([w["confidence"] for w in out["words"]])
-    print(f"recording {dur / 60:.1f} min, {len(out['words'])} words; aligned in {t_align:.2f} s = "
+    del out
+    print(f"recording {dur / 60:.1f} min, {n_words} words; aligned in {t_align:.2f} s = "
           f"{dur / t_align:.0f}x real time on one core (target >= 50x)")
     print(f"peak memory (max RSS) {rss1:.0f} MB (before align {rss0:.0f} MB; target < 500 MB)")
     print(f"baseline: MFCC+delta features alone {dur / t_feat:.0f}x real time -> align/features time ratio "
@@ -79,7 +90,8 @@ def main() -> int:
     print(f"baseline: 20 s sample, full-matrix DTW {t_full:.2f} s vs multiscale {t_ms:.2f} s "
           f"(ratio {t_full / max(t_ms, 1e-9):.1f}); full matrix would need "
           f"{(len(F) ** 2) * 9 / 2 ** 30:.0f} GB for the whole recording")
-    print(f"mean word confidence {conf.mean():.2f}, warnings {len(out['warnings'])}; first: {out['warnings'][:1]}")
+    print(f"mean word confidence {conf.mean():.2f}; words under 0.5 (false warnings) {100 * np.mean(conf < 0.5):.1f} %, "
+          f"{n_warn} region warnings; first: {first}")
     return 0
 
 

@@ -1,5 +1,6 @@
 """DTW and alignment: exact DP on small cases, round trip speak -> align, mismatches warned."""
 import hashlib
+import re
 
 import numpy as np
 import pytest
@@ -82,7 +83,7 @@ def test_wrong_text_is_warned(tmp_path):
     audio.speak("Bibi sedang mencuci baju di kamar mandi.", wav, voice="male")
     right = audio.align(wav, "Bibi sedang mencuci baju di kamar mandi.")
     wrong = audio.align(wav, "Nelayan itu menjual ikan tangkapannya di pasar.")
-    assert wrong["warnings"] and " s " in wrong["warnings"][0]       # says where
+    assert wrong["warnings"] and re.search(r"\d–\d+\.\d\d s", wrong["warnings"][0])      # says where
     assert np.mean([w["confidence"] for w in wrong["words"]]) < np.mean([w["confidence"] for w in right["words"]])
 
 
@@ -93,3 +94,38 @@ def test_align_bad_audio(tmp_path):
     sf.write(p, np.zeros(22050, np.float32), 22050)
     with pytest.raises(LafalAudioError, match="silent"):
         audio.align(p, "saya")
+
+
+def test_region_warnings_group_runs():
+    from addon.core.audio import confidence as C
+    t = C.THRESHOLD
+    texts = ["a", "b", "c", "d", "e", "f", "g"]
+    scores = [t - 0.2, t + 0.1, t - 0.1, t + 0.3, t - 0.2, t - 0.2, t + 0.05]   # words 2 and 4 bridge word 3
+    times = [(k * 0.5, k * 0.5 + 0.4) for k in range(7)]
+    w = C.region_warnings(texts, scores, [0.0] * 7, times)
+    assert len(w) == 2
+    assert w[0].startswith('Words 2–4 ("b c d") at 0.50–1.90 s: the audio does not sound like the text')
+    assert w[1].startswith('Word 7 ("g") at 3.00–3.40 s')
+    stretched = C.region_warnings(texts, scores, [0.0, 1.2, 0, 0, 0, 0, 0], times)
+    assert "extra speech" in stretched[0]
+
+
+def test_wrong_sentence_warns_as_one_region(tmp_path):
+    wav = tmp_path / "w.wav"
+    audio.speak("Bibi sedang mencuci baju di kamar mandi.", wav, voice="male", rate=0.9, pitch=60)
+    text = "Nelayan itu menjual ikan tangkapannya di pasar."
+    got = audio.align(wav, text)
+    spans = [tuple(map(int, m.groups())) for w in got["warnings"]
+             for m in [re.match(r"Words (\d+)–(\d+)", w)] if m]
+    assert spans and max(b - a + 1 for a, b in spans) >= 4          # most of the 7 words, in one warning
+    assert np.mean([w["confidence"] < 0.5 for w in got["words"]]) >= 0.5
+
+
+@pytest.mark.parametrize("voice,rate,pitch", [("male", 1.3, 70), ("female", 1.3, 30)])
+def test_correct_sentence_in_another_voice_does_not_warn(tmp_path, voice, rate, pitch):
+    for k, text in enumerate(["Bibi sedang mencuci baju di kamar mandi.", TEXT]):
+        wav = tmp_path / f"c{k}.wav"
+        audio.speak(text, wav, voice=voice, rate=rate, pitch=pitch)
+        got = audio.align(wav, text)
+        assert got["warnings"] == [], got["warnings"]
+        assert min(w["confidence"] for w in got["words"]) >= 0.5

@@ -55,15 +55,36 @@ def load(path: str | os.PathLike, rate: int = WORK_RATE, max_seconds: float = MA
     if mono.size > max_seconds * sr:   # MP3 and OGG can under-report their length
         raise LafalAudioError(f"The recording {name} is longer than the {max_seconds / 60:.0f}-minute limit; "
                               f"split it into shorter parts.")
-    if not np.isfinite(mono).all():
-        mono = np.nan_to_num(mono, nan=0.0, posinf=0.0, neginf=0.0)
-    if float(np.max(np.abs(mono))) < SILENT_PEAK:
+    _clean(mono)
+    if _peak(mono) < SILENT_PEAK:
         raise LafalAudioError(f"The recording {name} is silent.")
     return resample(mono, sr, rate)
 
 
+def _clean(x: np.ndarray, block: int = 1 << 20) -> None:
+    """In place and block by block: non-finite samples become 0, and the DC offset (the mean) is removed, so that a
+    constant offset neither hides the silences nor counts as loudness."""
+    total = 0.0
+    for a in range(0, x.size, block):
+        seg = x[a:a + block]
+        if not np.isfinite(seg).all():
+            np.copyto(seg, np.nan_to_num(seg, nan=0.0, posinf=0.0, neginf=0.0))
+        total += float(seg.sum(dtype=np.float64))
+    mean = np.float32(total / max(1, x.size))
+    if abs(mean) > 1e-6:
+        for a in range(0, x.size, block):
+            x[a:a + block] -= mean
+
+
+def _peak(x: np.ndarray, block: int = 1 << 20) -> float:
+    return max((float(np.abs(x[a:a + block]).max()) for a in range(0, x.size, block)), default=0.0)
+
+
 def _read_mono(f: sf.SoundFile, block: int = 1 << 18) -> np.ndarray:
-    """Mix down block by block so a long stereo file never sits in memory with all its channels."""
+    """Mix down block by block so a long stereo file never sits in memory with all its channels; written into
+    one preallocated array when the length is known (no second copy at the end)."""
+    out = np.empty(f.frames, np.float32) if 0 < f.frames < 2 ** 40 else None
+    n = 0
     parts = []
     while True:
         data = f.read(block, dtype="float32", always_2d=True)
@@ -79,6 +100,15 @@ def _read_mono(f: sf.SoundFile, block: int = 1 << 18) -> np.ndarray:
             if e_ch.max() > 0 and e_mix < 0.05 * float(e_ch.max()):
                 mix = data[:, int(np.argmax(e_ch))]
             parts.append(np.ascontiguousarray(mix, dtype=np.float32))
+        if out is not None and n + len(parts[-1]) <= len(out):
+            blk = parts.pop()
+            out[n:n + len(blk)] = blk
+            n += len(blk)
+        elif out is not None:                        # longer than announced: fall back to a list of blocks
+            parts.insert(0, out[:n])
+            out = None
+    if out is not None:
+        return out[:n]
     return np.concatenate(parts) if parts else np.zeros(0, np.float32)
 
 

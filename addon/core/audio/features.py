@@ -41,23 +41,44 @@ def hop_samples(sr: int, hop_s: float) -> int:
     return max(1, int(round(sr * hop_s)))
 
 
-def mfcc(samples: np.ndarray, sr: int, hop_s: float = 0.005, block: int = 4096) -> np.ndarray:
-    """(frames, 13) MFCCs; frame k is centred at k*hop samples."""
+def mfcc(samples: np.ndarray, sr: int, hop_s: float = 0.005, block: int = 4096, start: int = 0,
+         stop: int | None = None) -> np.ndarray:
+    """(frames, 13) MFCCs of samples[start:stop] (zero outside the array; start may be negative); frame k is
+    centred at k*hop samples of that crop. Built block by block, so no copy of the whole signal is made."""
     hop = hop_samples(sr, hop_s)
     x = np.asarray(samples, np.float32)
-    x = np.concatenate((x[:1], x[1:] - PRE_EMPHASIS * x[:-1])) if x.size else x
+    stop = len(x) if stop is None else stop
+    length = max(0, stop - start)
     half = N_FFT // 2
-    xp = np.concatenate((np.zeros(half, np.float32), x, np.zeros(half + hop, np.float32)))
-    n_frames = max(1, -(-x.size // hop))
+    n_frames = max(1, -(-length // hop))
     win = np.hamming(N_FFT).astype(np.float32)
     fb, dct = _mel_matrix(sr), _dct()
     out = np.empty((n_frames, N_CEPS), np.float32)
-    frames_view = np.lib.stride_tricks.sliding_window_view(xp, N_FFT)[::hop]
     for a in range(0, n_frames, block):
         b = min(n_frames, a + block)
-        spec = np.fft.rfft(frames_view[a:b] * win, axis=1)
+        lo = a * hop - half                          # crop index of the block's first sample
+        hi = (b - 1) * hop - half + N_FFT
+        seg = _crop_signal(x, start, length, lo - 1, hi)   # one sample more on the left for the pre-emphasis
+        y = seg[1:] - PRE_EMPHASIS * seg[:-1]
+        first = -(lo - 1) if lo <= 0 else None       # crop sample 0 is not pre-emphasised
+        if first is not None and 0 <= first - 1 < len(y):
+            y[first - 1] = seg[first]
+        if hi > length:                              # nothing after the crop's end (not even pre-emphasis)
+            y[max(0, length - lo):] = 0.0
+        frames = np.lib.stride_tricks.sliding_window_view(y, N_FFT)[::hop][: b - a]
+        spec = np.fft.rfft(frames * win, axis=1)
         power = (spec.real ** 2 + spec.imag ** 2).astype(np.float32)
         out[a:b] = np.log(power @ fb + 1e-8) @ dct
+    return out
+
+
+def _crop_signal(x: np.ndarray, start: int, length: int, lo: int, hi: int) -> np.ndarray:
+    """Crop indices [lo, hi) of the crop x[start:start+length], zero outside the crop and outside x."""
+    out = np.zeros(hi - lo, np.float32)
+    a, b = max(lo, 0), min(hi, length)
+    sa, sb = max(start + a, 0), min(start + b, len(x))
+    if sb > sa:
+        out[sa - start - lo: sb - start - lo] = x[sa:sb]
     return out
 
 
@@ -67,9 +88,12 @@ def deltas(c: np.ndarray, width: int = 2) -> np.ndarray:
     return (num / (2 * sum(k * k for k in range(1, width + 1)))).astype(np.float32)
 
 
-def features(samples: np.ndarray, sr: int, hop_s: float = 0.005) -> np.ndarray:
-    """(frames, 26): MFCC (c0..c12) and their deltas, each dimension normalised to zero mean, unit variance."""
-    c = mfcc(samples, sr, hop_s)
+def features(samples: np.ndarray, sr: int, hop_s: float = 0.005, start: int = 0, stop: int | None = None,
+             ceps: np.ndarray | None = None) -> np.ndarray:
+    """(frames, 26): MFCC (c0..c12) and their deltas, each dimension normalised to zero mean, unit variance
+    (cepstral mean/variance normalisation over the file: removes channel and speaker level differences).
+    ``ceps`` gives precomputed MFCCs (e.g. the reference's, synthesised in parts) instead of the samples."""
+    c = mfcc(samples, sr, hop_s, start=start, stop=stop) if ceps is None else ceps
     f = np.concatenate((c, deltas(c)), axis=1)
     f -= f.mean(axis=0)
     f /= f.std(axis=0) + 1e-6
