@@ -21,7 +21,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def _human(result: dict) -> str:
     lines = []
     for w in result["words"]:
-        sy = "-".join(s["text"] for s in w["syllables"])
+        # syllables of the respelling (é = /e/, e = schwa): the same letters as the word, so the same slices
+        resp = w.get("respelling", w["text"]).replace("-", "")
+        cuts, pos = [], 0
+        for s in w["syllables"]:
+            cuts.append(resp[pos:pos + len(s["text"])])
+            pos += len(s["text"])
+        sy = "-".join(cuts)
         pats = " ".join(s["pattern"] for s in w["syllables"])
         phs = " ".join(p["symbol"] for s in w["syllables"] for p in s["phonemes"])
         vis = " ".join(str(p["viseme"]) for s in w["syllables"] for p in s["phonemes"])
