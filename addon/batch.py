@@ -21,7 +21,6 @@ from .blender import compat, face, line, mapping, scene as scene_mod
 from .core import tables
 from .core.errors import LafalError
 
-GAP_S = 0.5
 
 
 class BadInput(Exception):
@@ -185,18 +184,11 @@ def run(args) -> int:
     audio_dir = os.path.join(out_dir, "lafal_audio") if out_dir else tempfile.mkdtemp(prefix="lafal_")
     controls = {n: getattr(args, n) for n in ("intensity", "jaw", "lips", "anticipation", "smoothing", "style")}
     # 3. plan every line (core only), then write
-    plans, next_start = [], args.start_frame
-    for s in shots:
-        start = s["start"] if s["start"] is not None else next_start
-        req = line.LineRequest(line_id=s["id"], text=s["text"], start_frame=start, audio=s["audio"],
-                               guide_voice=args.guide_voice and not s["audio"], voice=args.voice, pitch=args.pitch,
-                               rate=args.rate, audio_dir=audio_dir, controls=controls, markers=args.markers,
-                               lexicon=args.lexicon)
-        p = line.plan(req, fps)
-        curves = line.curves_for(obj, p, rows)
-        end = max(float(f.max()) for f, _ in curves.values())
-        next_start = int(math.ceil(max(end, start + p.analysis.get("duration", 0) * fps) + GAP_S * fps))
-        plans.append((p, curves))
+    reqs = [line.LineRequest(line_id=s["id"], text=s["text"], start_frame=s["start"], audio=s["audio"],
+                             guide_voice=args.guide_voice and not s["audio"], voice=args.voice, pitch=args.pitch,
+                             rate=args.rate, audio_dir=audio_dir, controls=controls, markers=args.markers,
+                             lexicon=args.lexicon) for s in shots]
+    plans = line.plan_lines(reqs, fps, obj, rows, args.start_frame)
     results = [line.write(scene, obj, p, rows, c) for p, c in plans]
     first = min(r["frames"][0] for r in results)
     last = max(r["frames"][1] for r in results)

@@ -5,6 +5,7 @@ fails in ``validate_target`` or ``plan``, before the scene is touched.
 """
 from __future__ import annotations
 
+import math
 import os
 from dataclasses import dataclass, field
 
@@ -17,7 +18,7 @@ from . import keys, mapping, markers, scene as scene_mod, sound
 class LineRequest:
     line_id: str
     text: str
-    start_frame: int = 1
+    start_frame: int | None = 1    # None: right after the previous line (plan_lines)
     audio: str = ""                # a recording of the line (aligned to the text)
     guide_voice: bool = False      # no recording: speak the line with the guide voice
     voice: str = "female"
@@ -141,6 +142,27 @@ def curves_for(obj, p: Plan, rows) -> dict:
     return curves
 
 
+GAP_S = 0.5  # silence between consecutive lines that have no start frame of their own
+
+
+def plan_lines(reqs, fps: float, obj, rows, first_start: int, progress=None) -> list[tuple[Plan, dict]]:
+    """Plan several lines (no scene change). A request whose ``start_frame`` is None follows the previous line
+    after GAP_S seconds; ``progress(i)`` is called after each line."""
+    plans, next_start = [], first_start
+    for i, req in enumerate(reqs):
+        if req.start_frame is None:
+            req.start_frame = next_start
+        p = plan(req, fps)
+        curves = curves_for(obj, p, rows)
+        end = max(float(f.max()) for f, _ in curves.values())
+        dur_end = req.start_frame + p.analysis.get("duration", 0) * fps
+        next_start = int(math.ceil(max(end, dur_end) + GAP_S * fps))
+        plans.append((p, curves))
+        if progress is not None:
+            progress(i + 1)
+    return plans
+
+
 def write(scene, obj, p: Plan, rows, curves: dict | None = None) -> dict:
     """Write a planned line: keys, sound strip, markers, frame range. Returns a summary."""
     key = obj.data.shape_keys
@@ -190,5 +212,5 @@ def clear(scene, obj, line_id: str | None = None) -> int:
     return n
 
 
-__all__ = ["LineRequest", "Plan", "validate_target", "mapped_rows", "plan", "write", "clear", "audio_available",
+__all__ = ["LineRequest", "Plan", "validate_target", "mapped_rows", "plan", "plan_lines", "write", "clear", "audio_available",
            "LafalError"]

@@ -1,7 +1,6 @@
 """Operators: gather plain values from the panel/properties → core → addon.blender writers → report."""
 from __future__ import annotations
 
-import math
 
 import bpy
 from bpy.props import BoolProperty, IntProperty, StringProperty
@@ -9,7 +8,6 @@ from bpy.props import BoolProperty, IntProperty, StringProperty
 from ..blender import face, line, mapping, sound
 from ..core.errors import LafalError
 
-GAP_S = 0.5  # silence between consecutive lines of a Text block
 
 
 def _settings(context):
@@ -90,15 +88,11 @@ class LAFAL_OT_generate(bpy.types.Operator):
             reqs = self._requests(context)
             fps = scene.render.fps / scene.render.fps_base
             wm.progress_begin(0, 2 * len(reqs))
-            plans, start = [], reqs[0].start_frame
-            for i, req in enumerate(reqs):  # everything that can fail happens before the first write
-                req.start_frame = start
-                p = line.plan(req, fps)
-                curves = line.curves_for(obj, p, rows)
-                plans.append((p, curves))
-                end = max(float(f.max()) for f, _ in curves.values())
-                start = int(math.ceil(max(end, start + p.analysis.get("duration", 0) * fps) + GAP_S * fps))
-                wm.progress_update(i + 1)
+            first = reqs[0].start_frame
+            for req in reqs:
+                req.start_frame = None   # a Text block's lines follow each other
+            # everything that can fail happens before the first write
+            plans = line.plan_lines(reqs, fps, obj, rows, first, progress=wm.progress_update)
         except LafalError as exc:
             wm.progress_end()
             self.report({"ERROR"}, str(exc))
