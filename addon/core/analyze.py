@@ -20,7 +20,9 @@ ROUND = 4  # decimals of a second in the JSON (0.1 ms)
 
 
 def _word_structure(word: str, lex: ELexicon) -> tuple[str, list[tuple[str, str, tuple[str, ...]]], list[str]]:
-    """(respelling, [(syllable text, pattern, symbols)], warnings) of one normalised word."""
+    """(respelling, [(syllable text, pattern, symbols)], warnings) of one normalised word.
+
+    A symbol may carry an allophone after a colon ("k:ʔ", the glottal stop); analyze() splits it off."""
     resolved = lex.resolve(word)
     sylls: list[tuple[str, str, tuple[str, ...]]] = []
     warnings: list[str] = []
@@ -29,7 +31,8 @@ def _word_structure(word: str, lex: ELexicon) -> tuple[str, list[tuple[str, str,
         parts, warns = syllabify(phones, part)
         warnings.extend(f"{w} (in '{word}')" for w in warns)
         for syl in parts:
-            sylls.append((shown[syl.start:syl.end], syl.pattern, tuple(p.symbol for p in syl.phones)))
+            sylls.append((shown[syl.start:syl.end], syl.pattern,
+                          tuple(p.symbol + (":" + p.allophone if p.allophone else "") for p in syl.phones)))
     return resolved, sylls, warnings
 
 
@@ -82,7 +85,8 @@ def analyze(text: str, rate: float = 1.0, lexicon: ELexicon | None = None) -> di
         key = (tok.text, nxt != "word")
         secs = dur_cache.get(key)
         if secs is None:
-            secs = dur_cache[key] = durations.word_durations([list(s[2]) for s in sylls], key[1], rate)
+            plain = [[sym.partition(":")[0] for sym in s[2]] for s in sylls]
+            secs = dur_cache[key] = durations.word_durations(plain, key[1], rate)
         w_start = round(t, ROUND)
         syl_out = []
         for (shown, pattern, symbols), ds in zip(sylls, secs):
@@ -91,7 +95,11 @@ def analyze(text: str, rate: float = 1.0, lexicon: ELexicon | None = None) -> di
             for sym, d in zip(symbols, ds):
                 a = round(t, ROUND)
                 t += d
-                ph_out.append({"symbol": sym, "viseme": inv[sym].viseme, "start": a, "end": round(t, ROUND)})
+                sym, _, allophone = sym.partition(":")
+                ph = {"symbol": sym, "viseme": inv[sym].viseme, "start": a, "end": round(t, ROUND)}
+                if allophone:
+                    ph["allophone"] = allophone
+                ph_out.append(ph)
             syl_out.append({"text": shown, "pattern": pattern, "start": s_start, "end": ph_out[-1]["end"],
                             "phonemes": ph_out})
         words.append({"text": tok.text, "source": list(tok.source), "respelling": resolved,

@@ -17,6 +17,7 @@ class Phone(NamedTuple):
     symbol: str
     start: int   # letter span in the word part, end exclusive
     end: int
+    allophone: str = ""   # "ʔ" for the glottal stop written k (between twin vowels)
 
 
 @functools.lru_cache(maxsize=None)
@@ -76,7 +77,22 @@ def phonemize_part(part: str) -> tuple[Phone, ...]:
                 break
         else:
             raise LafalInputError(f"The letter {text[i]!r} in {part!r} has no pronunciation rule.")
-    return tuple(out)
+    return tuple(_glottal_between_twin_vowels(out))
+
+
+def _glottal_between_twin_vowels(phones: list[Phone]) -> list[Phone]:
+    """Two identical vowels in a row are split by a glottal stop (sa'at, ma'af, di'ikat, perusaha'an); the
+    33-symbol set has no glottal, so it is written k, as Indonesian spelling writes the final glottal stop."""
+    out: list[Phone] = []
+    for ph in phones:
+        if out and ph.symbol == out[-1].symbol and ph.symbol in _PLAIN_VOWELS:
+            out.append(Phone("k", ph.start, ph.start, GLOTTAL))
+        out.append(ph)
+    return out
+
+
+_PLAIN_VOWELS = frozenset("aeEiou")
+GLOTTAL = "ʔ"
 
 
 def phonemize(word: str) -> list[str]:

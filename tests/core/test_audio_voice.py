@@ -14,7 +14,15 @@ ALL = [[["b", "a"], ["p", "a", "k"]], [["m", "e"], ["ny", "a"], ["ny", "i"]], [[
 
 def test_every_symbol_has_a_mnemonic():
     from addon.core.phonemes import inventory
-    assert set(inventory()) - {"sil"} == set(pe.table())
+    assert set(inventory()) - {"sil"} | {"ʔ"} == set(pe.table())   # plus the glottal allophone of k
+
+
+def test_glottal_stop_between_twin_vowels_is_spoken_as_a_glottal(tmp_path):
+    from addon.core.audio import speak
+    res = speak("maaf", str(tmp_path / "m.wav"))
+    phs = [p for s in res["words"][0]["syllables"] for p in s["phonemes"]]
+    assert [p["symbol"] for p in phs] == ["m", "a", "k", "a", "f"] and phs[2].get("allophone") == "ʔ"
+    assert pe.word_mnemonics([["m", "a"], ["ʔ", "a", "f"]]) == "m'a?af"
 
 
 def test_events_match_our_phonemes():

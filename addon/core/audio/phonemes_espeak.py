@@ -45,8 +45,9 @@ def _stressed(vowels: list[str]) -> int:
 
 
 def _is_vowel(symbol: str) -> bool:
-    from ..phonemes import is_vowel
-    return is_vowel(symbol)
+    from ..phonemes import inventory
+    ph = inventory().get(symbol)
+    return ph is not None and ph.kind == "vowel"
 
 
 def word_mnemonics(syllables: Sequence[Sequence[str]]) -> str:

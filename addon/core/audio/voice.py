@@ -29,7 +29,9 @@ class Spoken:
 
 def words_from_analysis(analysis: dict, rate: float = 1.0) -> tuple[list[list[list[str]]], list[str | None]]:
     """(words -> syllables -> symbols, pause after each word) from an ANALYSIS JSON dict (text spoken at rate)."""
-    words = [[[p["symbol"] for p in syl["phonemes"]] for syl in w["syllables"]] for w in analysis["words"]]
+    # an allophone the voice can say (the glottal stop ʔ written k) replaces its symbol
+    words = [[[p.get("allophone") or p["symbol"] for p in syl["phonemes"]] for syl in w["syllables"]]
+             for w in analysis["words"]]
     pauses: list[str | None] = [None] * len(words)
     for pz in analysis.get("pauses", []):
         for k, w in enumerate(analysis["words"][:-1]):
