@@ -22,12 +22,16 @@ def test_channels_match_table():
 def test_targets_from_articulation():
     t = {s: dict(zip(CH, targets.phoneme_target(s))) for s in ("b", "f", "u", "o", "i", "E", "a", "s", "sil")}
     assert t["b"]["AU24_LipPressor"] > 0.5 and t["b"]["AU25_LipsPart"] == 0 and t["b"]["AU26_JawDrop"] == 0
-    assert t["f"]["AU28_LipSuck"] > 0.4 and t["f"]["AU10_UpperLipRaiser"] > 0.2 and t["f"]["AU26_JawDrop"] <= 0.15
+    # f/v: lower lip lifted to the upper teeth (chin raiser + a little lip suck + upper lip raiser), lips not parted
+    assert t["f"]["AU17_ChinRaiser"] > 0.5 and t["f"]["AU28_LipSuck"] > 0.2 and t["f"]["AU10_UpperLipRaiser"] > 0.2
+    assert t["f"]["AU25_LipsPart"] == 0 and t["f"]["AU26_JawDrop"] <= 0.15
     for r in ("u", "o"):
         assert t[r]["AU18_LipPucker"] > 0.4 and t[r]["AU22_LipFunneler"] > 0.3
     assert t["i"]["AU20_LipStretcher"] > t["s"]["AU20_LipStretcher"] and t["E"]["AU12_LipCornerPuller"] > 0.2
     assert t["a"]["AU26_JawDrop"] == max(v["AU26_JawDrop"] for v in t.values())
     assert not any(t["sil"].values())
+    # AU27 never adds to AU26 (together they over-open the jaw on the face)
+    assert all(row[CH.index("AU27_MouthStretch")] == 0 for row in targets.class_targets())
 
 
 def test_tu_is_rounded_during_t():
@@ -89,3 +93,15 @@ def test_clear_style_is_stronger():
     nat, clr = animate(an), animate(an, style="clear")
     peak = lambda a, ch: max(v for _, v in a["channels"][ch])  # noqa: E731
     assert peak(clr, "AU18_LipPucker") > peak(nat, "AU18_LipPucker")
+
+
+def test_hold_filter_merges_narrow_shapes_and_keeps_ramps():
+    from addon.core.coart import hold
+    y = np.array([[0, 0, 0.6, 0, 0, 0.5, 0.5, 0, 0, 0.1, 0.2, 0.3, 0.4, 0.4, 0.1, 0.4, 0.4]], float).T
+    out = y.copy()
+    hold.apply(out, 2)
+    assert out[2, 0] == 0.0                      # a one-frame peak is merged into its neighbours
+    assert list(out[5:7, 0]) == [0.5, 0.5]       # a two-frame shape stays
+    assert np.allclose(out[7:14, 0], y[7:14, 0])  # a ramp (designed in-between) is untouched
+    assert out[14, 0] == 0.4                     # a one-frame dip is filled
+    assert hold.frames_for(1 / 12, 24) == 2 and hold.frames_for(1 / 12, 25) == 2 and hold.frames_for(1 / 12, 60) == 5 and hold.frames_for(0, 24) == 1

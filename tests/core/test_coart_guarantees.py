@@ -40,9 +40,17 @@ def check_guarantees(an, fps, intensity=1.0, **kw):
 @pytest.mark.parametrize("text", SENTENCES + EXTRA)
 def test_sentences(text, fps):
     anim, rep = check_guarantees(ANALYSES[text], fps)
-    # no flicker-short shape: nothing held for less than about a frame at 24 fps (see report.py for the measure)
-    assert rep["shortest_hold_ms"] is None or rep["shortest_hold_ms"] >= 40.0, rep["flickers"]
-    assert rep["flicker_count"] <= 2, rep["flickers"]
+    check_min_hold(rep, fps)
+
+
+def check_min_hold(rep, fps, min_hold=1 / 12):
+    """Issue 3: no shape held for less than about 2 frames at 24 fps (min_hold), at every frame rate. The report
+    measures a hold as the width at half height; a plateau of w whole frames (w = min_hold x fps rounded) measures
+    >= w - 0.45 frames, so the report's flicker threshold (0.75 w) is the sharp form of "about min_hold"."""
+    from addon.core.coart import hold
+    w = hold.frames_for(min_hold, fps)
+    assert rep["flicker_count"] == 0, rep["flickers"]
+    assert rep["shortest_hold_frames"] is None or rep["shortest_hold_frames"] >= 0.75 * w, rep["flickers"]
 
 
 @pytest.mark.parametrize("fps", FPS)
@@ -92,3 +100,32 @@ def test_lead_moves_the_mouth_earlier(fps):
 
     shift = (close_frame(0.0) - close_frame(0.1)) / fps
     assert 0.05 <= shift <= 0.15
+
+
+# realistic speech rates (50-250 ms phonemes, short pauses): the minimum hold holds too, in both styles
+speech = st.lists(st.tuples(st.sampled_from(SYMS + ["sil"]), st.floats(0.05, 0.25)), min_size=1, max_size=25)
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(items=speech, fps=st.sampled_from(FPS), style=st.sampled_from(["natural", "clear"]))
+def test_random_speech_min_hold(items, fps, style):
+    if all(s == "sil" for s, _ in items):
+        items = items + [("a", 0.1)]
+    an = analysis_from_phonemes(items)
+    anim, rep = check_guarantees(an, fps, style=style)
+    check_min_hold(rep, fps, 0.1 if style == "clear" else 1 / 12)
+
+
+@pytest.mark.parametrize("fps", FPS)
+def test_vowel_between_closures_is_held(fps):
+    """"bibi" at the base durations: the i between the two closures opens for whole frames of its own (the
+    closures are retimed, not the vowel dropped) and both b close."""
+    an = analysis_from_phonemes(["b", "i", "b", "i"])
+    anim, rep = check_guarantees(an, fps)
+    check_min_hold(rep, fps)
+    frames, V = sample(anim)
+    j = list(anim["channels"]).index("AU25_LipsPart")
+    b2 = anim["phonemes"][2]
+    between = (frames > anim["phonemes"][0]["start_frame"]) & (frames < b2["end_frame"])
+    opened = V[between, j] > 0.05
+    assert opened.sum() >= round(fps / 12), V[between, j]

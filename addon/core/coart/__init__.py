@@ -41,7 +41,10 @@ def run_passes(analysis: dict, fps: float, start_frame: int, controls: Controls)
     def scaled(unit: str) -> np.ndarray:
         return targets.scale(targets.phoneme_target(unit), controls)
 
-    seg_targets = np.stack([scaled(s.unit) for s in plan.segments])
+    units = [s.unit for s in plan.segments]
+    names = list(dict.fromkeys(units))
+    where = {u: k for k, u in enumerate(names)}
+    seg_targets = np.stack([scaled(u) for u in names])[[where[u] for u in units]]
     values, cls_w = dominance.blend(plan.segments, frames, start_frame, fps, controls, seg_targets)
     blended = values.copy()
     mandatory, hits = constraints.apply(values, cls_w, frames, start_frame, fps, timed, plan, controls, scaled)

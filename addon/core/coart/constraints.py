@@ -23,7 +23,6 @@ from . import hold, targets
 
 RULES = ("at_most", "at_least", "exact")
 RELAX = 0.12  # seconds to relax into / out of a long pause
-RAMP = 0.03   # seconds over which frames next to a closure are partly pulled toward it (no one-frame jumps)
 
 
 @functools.lru_cache(maxsize=None)
@@ -172,19 +171,12 @@ def apply(values, cls_w, frames, start_frame, fps, timed, plan, controls, scaled
     ids, first, last = ids[ok], first[ok], last[ok]
     vis = np.array([timed[i].viseme for i in ids.tolist()], dtype=np.int64)
     closures = []  # (frame indices, rows of targets, rule list) per class, re-imposed after the hold pass
-    ramp = RAMP * fps
     for k, (_, rule_list) in rl.items():
         m_k = vis == k
         if not m_k.any():
             continue
         fk, lk = first[m_k], last[m_k]
         T = np.stack([scaled_target(timed[i].symbol) for i in ids[m_k].tolist()])
-        # frames next to a closure are pulled part of the way (no one-frame jumps at high frame rates)
-        for o in range(int(ramp), 0, -1):
-            w = 1.0 - o / ramp
-            for side in (fk - o, lk + o):
-                m = (side >= 0) & (side < n_f)
-                _pull(values, side[m], T[m], rule_list, w)
         idx, owner = _ranges(fk, lk)
         closures.append((idx, T[owner], rule_list))
         cls_w[idx] = 0.0
@@ -195,8 +187,8 @@ def apply(values, cls_w, frames, start_frame, fps, timed, plan, controls, scaled
         _pull(values, idx, T, rule_list)
     hits = {i: list(range(a + f0, b + f0 + 1)) for i, a, b in zip(ids.tolist(), first.tolist(), last.tolist())}
     hold.apply(values, hold.frames_for(controls.effective_min_hold, fps))
+    values[rest] = 0.0
     for idx, T, rule_list in closures:  # the hold pass may not undo a closure or a labiodental contact
         _pull(values, idx, T, rule_list)
-    values[rest] = 0.0
     np.clip(values, 0.0, controls.intensity, out=values)
     return mandatory, hits

@@ -64,7 +64,10 @@ def blend(segs, frames: np.ndarray, start_frame: float, fps: float, controls, se
     """
     n_f, n_c = len(frames), seg_targets.shape[1]
     t_f = (frames - start_frame) / fps
-    P = np.stack([params(s.unit) for s in segs])            # (S, 4, C)
+    units = [s.unit for s in segs]
+    names = list(dict.fromkeys(units))
+    where = {u: k for k, u in enumerate(names)}
+    P = np.stack([params(u) for u in names])[[where[u] for u in units]]   # (S, 4, C)
     alpha = P[:, 0]
     th_b, th_a = P[:, 1] * controls.theta_gain, P[:, 2] * controls.theta_gain
     cexp = P[:, 3]
@@ -79,15 +82,22 @@ def blend(segs, frames: np.ndarray, start_frame: float, fps: float, controls, se
     reach = (np.log(1 / EPS) / np.minimum(th_b, th_a).min(axis=1)) ** (1 / cexp.min(axis=1))
     lo = np.clip(np.ceil((core_lo - reach) * fps + start_frame - frames[0]), 0, n_f).astype(np.int64)
     hi = np.clip(np.floor((core_hi + reach) * fps + start_frame - frames[0]) + 1, 0, n_f).astype(np.int64)
+    # channels whose (alpha, thetas, c) agree for every segment share one dominance column (usually the three
+    # axes): the exponentials and the denominators are computed once per group, not once per channel
+    sig = [P[:, :, j].tobytes() for j in range(n_c)]
+    uniq = list(dict.fromkeys(sig))
+    grp = np.array([uniq.index(g) for g in sig])
+    rep = np.array([sig.index(g) for g in uniq])                 # a representative channel per group
+    gsize = np.bincount(grp, minlength=len(uniq)).astype(float)
+    alpha, th_b, th_a, cexp = alpha[:, rep], th_b[:, rep], th_a[:, rep], cexp[:, rep]
     num = np.zeros((n_f, n_c))
-    den = np.zeros((n_f, n_c))
+    den_g = np.zeros((n_f, len(uniq)))
     cls_w = np.zeros(n_f * 10)
     vis = np.array([s.viseme for s in segs])
     all_c1 = bool(np.all(cexp == 1.0))
     for a in range(0, len(segs), CHUNK):
         b = min(a + CHUNK, len(segs))
-        counts = hi[a:b] - lo[a:b]
-        counts = np.maximum(counts, 0)
+        counts = np.maximum(hi[a:b] - lo[a:b], 0)
         seg = np.repeat(np.arange(a, b), counts)
         offs = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
         fi = lo[seg] + offs
@@ -96,12 +106,14 @@ def blend(segs, frames: np.ndarray, start_frame: float, fps: float, controls, se
         d = np.where(before, core_lo[seg] - t, np.maximum(t - core_hi[seg], 0.0))[:, None]
         theta = np.where(before[:, None], th_b[seg], th_a[seg])
         dc = d if all_c1 else d ** cexp[seg]
-        D = alpha[seg] * np.maximum(np.exp(-theta * dc) - EPS, 0.0)       # (pairs, C)
-        DT = D * seg_targets[seg]
+        D = alpha[seg] * np.maximum(np.exp(-theta * dc) - EPS, 0.0)       # (pairs, groups)
+        tg = seg_targets[seg]
         for j in range(n_c):
-            num[:, j] += np.bincount(fi, weights=DT[:, j], minlength=n_f)
-            den[:, j] += np.bincount(fi, weights=D[:, j], minlength=n_f)
-        cls_w += np.bincount(fi * 10 + vis[seg], weights=D.mean(axis=1), minlength=n_f * 10)
+            num[:, j] += np.bincount(fi, weights=D[:, grp[j]] * tg[:, j], minlength=n_f)
+        for g in range(len(uniq)):
+            den_g[:, g] += np.bincount(fi, weights=D[:, g], minlength=n_f)
+        cls_w += np.bincount(fi * 10 + vis[seg], weights=D @ gsize / n_c, minlength=n_f * 10)
+    den = den_g[:, grp]
     values = num / np.maximum(den, 1e-300)
     cls_w = cls_w.reshape(n_f, 10)
     cls_w /= np.maximum(cls_w.sum(axis=1, keepdims=True), 1e-300)

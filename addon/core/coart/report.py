@@ -5,7 +5,7 @@ Curves are evaluated at integer frames as Blender draws them (auto-clamped Bézi
   interval (the nearest frame for a phoneme shorter than a frame); the same for f/v and their labiodental target;
 * holds: on every channel, the significant extrema (swing >= SWING x intensity to both neighbouring extrema) and
   their hold = width at half the smaller swing; shortest hold, and flickers = moments (channels within a frame of
-  each other count once) with a hold shorter than FLICKER x min_hold;
+  each other count once) with a hold shorter than FLICKER x min_hold (min_hold in whole frames, coart/hold.py);
 * largest per-frame change of any channel; lead: the setting, and the measured mean time from the first closed frame
   to the sound start of p/b/m; long pauses that reach rest, short pauses that hold.
 """
@@ -16,7 +16,7 @@ import math
 import numpy as np
 
 from ..errors import LafalInputError
-from . import constraints, keys, targets, timings
+from . import constraints, hold, keys, targets, timings
 from .controls import Controls, make_controls
 
 SWING = 0.1     # a change smaller than this (times intensity) is not a shape
@@ -129,7 +129,9 @@ def report(animation: dict, analysis: dict | None = None) -> dict:
     for j, name in enumerate(names):
         for w, k in _holds(V[:, j], SWING * c.intensity):
             holds.append((w, name, int(frames[k])))
-    min_hold_f = c.effective_min_hold * fps
+    # min_hold in the whole frames the hold pass works in (coart/hold.py): 2 frames at 25 fps, not 2.08
+    w = hold.frames_for(c.effective_min_hold, fps)
+    min_hold_f = w if w > 1 else c.effective_min_hold * fps
     flickers = sorted((h for h in holds if h[0] < FLICKER * min_hold_f), key=lambda h: h[2])
     # one flicker per moment: short holds on several channels within a frame of each other are one shape
     events = [h for k, h in enumerate(flickers) if k == 0 or h[2] - flickers[k - 1][2] > 1]
@@ -156,7 +158,7 @@ def report(animation: dict, analysis: dict | None = None) -> dict:
         "shortest_hold_frames": round(shortest[0], 2) if shortest else None,
         "shortest_hold_ms": round(shortest[0] / fps * 1000, 1) if shortest else None,
         "shortest_hold_at": f"{shortest[1]}@{shortest[2]}" if shortest else None,
-        "flicker_count": len(events), "flicker_threshold_ms": round(FLICKER * c.effective_min_hold * 1000, 1),
+        "flicker_count": len(events), "flicker_threshold_ms": round(FLICKER * min_hold_f / fps * 1000, 1),
         "flickers": [f"{n}@{f} ({w:.2f} frames)" for w, n, f in flickers[:20]],
         "largest_change": round(float(d[fi, cj]), 4), "largest_change_at": f"{names[cj]}@{int(frames[fi])}",
         "lead_ms_setting": round(c.anticipation * 1000, 1),

@@ -4,8 +4,10 @@
 * diphthongs au/ai/oi glide between their two vowels (two halves);
 * pauses longer than ``rest_pause`` become rest segments (relaxed by the constraints pass), shorter ones hold the
   previous shape; the animation starts and ends at rest;
-* segments shorter than ``min_hold`` borrow time from longer neighbours, and if they cannot, are merged into the
-  neighbour with the closest shape (never a bilabial or labiodental, which must stay visible);
+* segments shorter than ``min_hold`` borrow time from longer neighbours (moving a p/b/m/f/v in between over whole),
+  and if they stay shorter than half of it, are merged into the neighbour with the closest shape (never a bilabial
+  or labiodental, which must stay visible); the hold pass (coart/hold.py) then keeps every visible shape on screen
+  for at least min_hold in whole frames;
 * diphones (paper §4.8): "saya" → sil-s, s-a, a-y, y-a, a-sil; diphone k morphs into phoneme k over its frames.
 """
 from __future__ import annotations
@@ -115,25 +117,85 @@ def _enforce_min_hold(segs: list[Segment], min_hold: float) -> list[int]:
     merged: list[int] = []
     if min_hold <= 0:
         return merged
-    # only segments that start short need work: lending stops at min_hold and merging only lengthens
+    for _ in range(3):  # a merge can give a short p/b/m next to it the time it lacked: go again
+        n = len(segs)
+        _one_pass(segs, min_hold, merged)
+        if len(segs) == n:
+            break
+    return merged
+
+
+MERGE = 0.5    # segments shorter than this fraction of min_hold after borrowing are merged into a neighbour
+REACH = 3      # how many segments away a short segment may borrow time
+MAX_SHIFT = 0.25  # of min_hold: how far a p/b/m/f/v may move away from its sound when its neighbours borrow
+
+
+def _spare(segs, i, step, min_hold):
+    """(seconds available, index of the lender) on one side of segment i."""
+    moved = 0
+    for k in range(1, REACH + 1):
+        j = i + step * k
+        if not 0 <= j < len(segs) or segs[j].kind == "glide" or segs[j] is segs[j - step]:
+            return 0.0, j
+        if k > 1 and not (segs[i].constrained or segs[j - step].constrained):
+            return 0.0, j  # a short vowel moves only a p/b/m/f/v over whole; a short p/b/m/f/v moves anything
+        # a rest keeps half of min_hold; a p/b/m/f/v that must stay visible may take a neighbour down to MERGE x
+        # min_hold, unless that one is itself squeezed between two p/b/m/f/v ("bibi": the i keeps its frames)
+        other = segs[j + step] if 0 <= j + step < len(segs) else segs[j]
+        squeezed = segs[j].constrained or other.constrained
+        floor = 0.5 if segs[j].kind == "rest" else MERGE if segs[i].constrained and not squeezed else 1.0
+        spare = segs[j].duration - floor * min_hold
+        if spare > 1e-9:
+            limit = MAX_SHIFT * min_hold if moved else spare
+            if moved and step < 0:  # a segment moved over whole must keep a frame in the clip (t >= 0)
+                limit = min(limit, max(0.0, segs[j - step].end - 1e-6))
+            return max(0.0, min(spare, limit)), j
+        moved += 1
+    return 0.0, i
+
+
+def _shift(segs, i, step, j, x):
+    """Move the boundaries between segment i and lender j by x seconds toward j (segments in between keep their
+    duration)."""
+    if x <= 0:
+        return
+    d = -x if step < 0 else x
+    if step < 0:
+        segs[j].end += d
+        for k in range(j + 1, i):
+            segs[k].start += d
+            segs[k].end += d
+        segs[i].start += d
+    else:
+        segs[j].start += d
+        for k in range(i + 1, j):
+            segs[k].start += d
+            segs[k].end += d
+        segs[i].end += d
+
+
+def _one_pass(segs: list[Segment], min_hold: float, merged: list[int]) -> None:
+    # only segments that start short need work: lenders stop at their floor and merging only lengthens
     dur = np.array([s.end - s.start for s in segs])
-    for i in np.flatnonzero(dur[1:-1] < min_hold - 1e-9).tolist():
-        i += 1
+    short = np.flatnonzero(dur[1:-1] < min_hold - 1e-9) + 1
+    first = np.array([segs[i].constrained for i in short.tolist()], dtype=bool)
+    for i in np.concatenate([short[first], short[~first]]).tolist():  # p/b/m/f/v first: they cannot merge
         s = segs[i]
         need = min_hold - s.duration
         if need <= 1e-9 or s.kind == "glide":
             continue
         left, right = segs[i - 1], segs[i + 1]
-        spare_l = max(0.0, left.duration - min_hold) if left.kind != "glide" else 0.0
-        spare_r = max(0.0, right.duration - min_hold) if right.kind != "glide" else 0.0
-        take_l = min(spare_l, need / 2)
-        take_r = min(spare_r, need - take_l)
-        take_l = min(spare_l, need - take_r)
-        left.end -= take_l
-        s.start -= take_l
-        right.start += take_r
-        s.end += take_r
-        if s.duration >= min_hold - 1e-9 or s.constrained or s.kind == "rest":
+        # borrow from the nearest neighbours with time to spare; a p/b/m/f/v in the way moves over whole (a "bibi"
+        # vowel takes its frames from the rest before the first b, and the closures keep theirs)
+        spare_l, spare_r = _spare(segs, i, -1, min_hold), _spare(segs, i, 1, min_hold)
+        take_l = min(spare_l[0], need / 2)
+        take_r = min(spare_r[0], need - take_l)
+        take_l = min(spare_l[0], need - take_r)
+        _shift(segs, i, -1, spare_l[1], take_l)
+        _shift(segs, i, 1, spare_r[1], take_r)
+        # what is still a little short stays (the hold pass, coart/hold.py, keeps its shape on screen for whole
+        # frames); only what is shorter than MERGE x min_hold is merged
+        if s.duration >= MERGE * min_hold - 1e-9 or s.constrained or s.kind == "rest":
             continue
         # merge into the neighbour with the closer target; constrained neighbours absorb only if both are
         dl, dr = _distance(left.unit, s.unit), _distance(right.unit, s.unit)
@@ -152,4 +214,3 @@ def _enforce_min_hold(segs: list[Segment], min_hold: float) -> list[int]:
         segs[i] = left if into_left else right
         segs[i - 1 if into_left else i + 1] = segs[i]
     segs[:] = [s for k, s in enumerate(segs) if k == 0 or s is not segs[k - 1]]
-    return merged

@@ -1,0 +1,56 @@
+"""Pass 4b — minimum hold on the per-frame curves: no shape shows for fewer than ``w`` frames.
+
+A flat morphological opening then closing of every channel with a window of ``w`` frames (w = min_hold x fps,
+rounded): a peak narrower than w frames is cut down to the level it keeps for w frames, a dip narrower than w is
+filled up the same way. Monotone transitions (the designed in-betweens: a→u glides, ramps into a closure) are left
+exactly as they are, and the filter only ever moves a value toward its neighbours, so it cannot overshoot. That is
+"merge too-short segments rather than flicker", done on what the viewer sees. After it every peak and every dip has
+a plateau of at least w frames, so its width at half height is at least w frames (coart/report.py measures that).
+The constraints pass re-imposes closures and labiodental contacts afterwards; the segments pass has already made
+them (and the vowels between them) at least w frames long where the timing allows.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def frames_for(min_hold: float, fps: float) -> int:
+    """Window of the filter in whole frames (1 = off): min_hold x fps rounded, halves down (2 frames at 23.976 to
+    30 fps, 5 at 60), and at least 2 as soon as min_hold is more than two thirds of a frame. A plateau of w frames
+    measures at least w - 0.45 frames at half height (the crossing on the steep side can lie just outside it), so
+    it clears the report's flicker threshold of 0.75 w."""
+    h = min_hold * fps
+    if h <= 0.67:
+        return 1
+    return max(2, int(math.ceil(h - 0.5 - 1e-9)))
+
+
+def _filter(y: np.ndarray, w: int, op1, op2) -> np.ndarray:
+    """op2 over w-frame windows of (op1 over w-frame windows): op1=min, op2=max is an opening, the reverse a
+    closing. The clip's edges are padded with their own values (a shape that starts the clip is not cut)."""
+    n, p = len(y), w - 1
+    pad = np.concatenate([np.repeat(y[:1], p, axis=0), y, np.repeat(y[-1:], p, axis=0)])
+    e = pad[:n + p].copy()
+    for k in range(1, w):
+        op1(e, pad[k:k + n + p], out=e)
+    out = e[:n].copy()
+    for k in range(1, w):
+        op2(out, e[k:k + n], out=out)
+    return out
+
+
+def opening(y: np.ndarray, w: int) -> np.ndarray:
+    return _filter(y, w, np.minimum, np.maximum)
+
+
+def closing(y: np.ndarray, w: int) -> np.ndarray:
+    return _filter(y, w, np.maximum, np.minimum)
+
+
+def apply(values: np.ndarray, w: int) -> None:
+    """Filter every channel of ``values`` (frames, C) in place."""
+    if w <= 1 or len(values) < 2:
+        return
+    values[:] = closing(opening(values, w), w)

@@ -1,0 +1,80 @@
+"""coart.keys emulates Blender's auto-clamped Bézier F-curves (issue 3 item 6). Check it against real F-curves:
+write each channel's keys as Bézier keys with auto-clamped handles and compare ``fcurve.evaluate(f)`` with the
+per-frame curve the keys were simplified from: within the stated tolerance (exact on closure frames) and never
+outside [0, intensity]."""
+import numpy as np
+import pytest
+
+bpy = pytest.importorskip("bpy")
+
+from addon.core.analyze import analyze  # noqa: E402
+from addon.core.coart import animate, keys, make_controls, run_passes, targets  # noqa: E402
+
+SENTENCES = ["ibu membuatkan susu buat adik setiap pagi dan malam", "fakta video favorit",
+             "bibi sedang mencuci baju di kamar mandi"]
+
+
+def _key_owner():
+    """A mesh with one shape key per channel; its Key datablock carries a slotted action (Blender 5.0)."""
+    mesh = bpy.data.meshes.new("M")
+    mesh.from_pydata([(0, 0, 0), (1, 0, 0), (0, 1, 0)], [], [(0, 1, 2)])
+    obj = bpy.data.objects.new("M", mesh)
+    bpy.context.scene.collection.objects.link(obj)
+    obj.shape_key_add(name="Basis")
+    for ch in targets.channels():
+        obj.shape_key_add(name=ch, from_mix=False).value = 0.0
+    key = mesh.shape_keys
+    ad = key.animation_data_create()
+    act = bpy.data.actions.new("coart")
+    slot = act.slots.new(id_type='KEY', name=key.name)
+    ad.action = act
+    ad.action_slot = slot
+    from bpy_extras.anim_utils import action_ensure_channelbag_for_slot
+    return action_ensure_channelbag_for_slot(act, slot)
+
+
+def _enum(prop, ident):
+    return bpy.types.Keyframe.bl_rna.properties[prop].enum_items[ident].value
+
+
+def _fcurve(cb, name, kl):
+    fc = cb.fcurves.new(f'key_blocks["{name}"].value')
+    fc.auto_smoothing = 'NONE'  # the default for new curves (preferences) is 'CONT_ACCEL', a global solve
+    fc.keyframe_points.add(len(kl))
+    fc.keyframe_points.foreach_set("co", np.asarray(kl, np.float32).ravel())
+    n = len(kl)
+    fc.keyframe_points.foreach_set("interpolation", np.full(n, _enum("interpolation", "BEZIER"), np.int32))
+    for attr in ("handle_left_type", "handle_right_type"):
+        fc.keyframe_points.foreach_set(attr, np.full(n, _enum(attr, "AUTO_CLAMPED"), np.int32))
+    fc.update()
+    return fc
+
+
+@pytest.mark.parametrize("fps", (24.0, 30.0))
+@pytest.mark.parametrize("intensity", (1.0, 0.6))
+@pytest.mark.parametrize("text", SENTENCES)
+def test_blender_bezier_matches_per_frame_curve(text, fps, intensity):
+    an = analyze(text)
+    c = make_controls(intensity=intensity)
+    anim = animate(an, fps=fps, intensity=intensity)
+    r = run_passes(an, fps, 1, c)
+    frames, values, mandatory = r["frames"], np.round(r["values"], keys.DECIMALS), r["mandatory"]
+    cb = _key_owner()
+    worst = 0.0
+    for j, name in enumerate(targets.channels()):
+        kl = anim["channels"][name]
+        fc = _fcurve(cb, name, kl)
+        kp = fc.keyframe_points[len(kl) // 2]
+        assert kp.handle_left_type == 'AUTO_CLAMPED' and kp.interpolation == 'BEZIER'
+        got = np.array([fc.evaluate(float(f)) for f in frames])
+        tol = np.where(mandatory[:, j], 1e-4, c.tolerance) + 1e-5  # float32 keys
+        err = np.abs(got - values[:, j])
+        worst = max(worst, float(err.max()))
+        assert (err <= tol).all(), (name, int(frames[np.argmax(err - tol)]), float(err.max()))
+        # between the frames too: no overshoot anywhere on the drawn curve
+        fine = np.array([fc.evaluate(float(f)) for f in np.arange(frames[0], frames[-1], 0.25)])
+        assert fine.min() >= -1e-5 and fine.max() <= intensity + 1e-5, name
+        # and our emulation agrees with Blender's curve
+        emu = keys.evaluate(np.array(kl)[:, 0], np.array(kl)[:, 1], frames.astype(float))
+        assert np.abs(emu - got).max() <= 1e-4, (name, float(np.abs(emu - got).max()))
+    print(f"{text[:20]} fps={fps:g} I={intensity}: largest |Blender - per-frame| = {worst:.4f}")
