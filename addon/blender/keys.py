@@ -52,6 +52,9 @@ def _track_action(track):
 def fill_fcurve(fcurves, path: str, frames, values):
     """One F-Curve with len(frames) Bézier keys, written in bulk."""
     fc = fcurves.new(path)
+    # the core simplified the keys against Blender's plain auto-clamped handles (coart/keys.py); the default
+    # 'CONT_ACCEL' smoothing would bend the curve between keys differently from what the core checked
+    fc.auto_smoothing = "NONE"
     n = len(frames)
     kp = fc.keyframe_points
     kp.add(n)

@@ -33,21 +33,11 @@ def _key_owner():
     return action_ensure_channelbag_for_slot(act, slot)
 
 
-def _enum(prop, ident):
-    return bpy.types.Keyframe.bl_rna.properties[prop].enum_items[ident].value
-
-
 def _fcurve(cb, name, kl):
-    fc = cb.fcurves.new(f'key_blocks["{name}"].value')
-    fc.auto_smoothing = 'NONE'  # the default for new curves (preferences) is 'CONT_ACCEL', a global solve
-    fc.keyframe_points.add(len(kl))
-    fc.keyframe_points.foreach_set("co", np.asarray(kl, np.float32).ravel())
-    n = len(kl)
-    fc.keyframe_points.foreach_set("interpolation", np.full(n, _enum("interpolation", "BEZIER"), np.int32))
-    for attr in ("handle_left_type", "handle_right_type"):
-        fc.keyframe_points.foreach_set(attr, np.full(n, _enum(attr, "AUTO_CLAMPED"), np.int32))
-    fc.update()
-    return fc
+    """The add-on's own bulk writer, so the test checks what users get."""
+    from addon.blender.keys import fill_fcurve
+    kl = np.asarray(kl, np.float64)
+    return fill_fcurve(cb.fcurves, f'key_blocks["{name}"].value', kl[:, 0], kl[:, 1])
 
 
 @pytest.mark.parametrize("fps", (24.0, 30.0))

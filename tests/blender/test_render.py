@@ -60,10 +60,6 @@ def _render(frame, path, res=64):
     return px.reshape(res, res, -1)[..., :3]  # rows bottom-up, like camera-view y
 
 
-def _frames_of(anim, viseme):
-    return [round((p["start_frame"] + p["end_frame"]) / 2) for p in anim["phonemes"] if p["viseme"] == viseme]
-
-
 def test_mouth_differs_between_bilabial_and_open_vowel(ui_registered, tmp_path):
     from addon.blender import line
     obj = _scene_with_face()
@@ -74,8 +70,14 @@ def test_mouth_differs_between_bilabial_and_open_vowel(ui_registered, tmp_path):
     req = line.LineRequest(line_id="r", text="mama baca", start_frame=1)
     plan = line.plan(req, scene.render.fps)
     assert bpy.ops.lafal.generate(text="mama baca", line_id="r", start_frame=1) == {"FINISHED"}
-    b_frame = _frames_of(plan.animation, 2)[0]    # m
-    a_frame = _frames_of(plan.animation, 1)[-1]   # the last a, before the line relaxes
+    # the mouth leads the sound: look for the closed frame of the first m and the widest frame of an a
+    jaw_curve = dict(map(tuple, plan.animation["channels"]["AU26_JawDrop"]))
+    lead = plan.animation.get("controls", {}).get("anticipation", 0.04) * scene.render.fps
+    def frames(viseme):
+        return [f for p in plan.animation["phonemes"] if p["viseme"] == viseme
+                for f in range(int(p["start_frame"] - lead), int(p["end_frame"]) + 1) if f in jaw_curve]
+    b_frame = min(frames(2)[:3], key=jaw_curve.get)     # first m
+    a_frame = max(frames(1), key=jaw_curve.get)         # the widest a
     b = _render(b_frame, tmp_path / "b.png")
     a = _render(a_frame, tmp_path / "a.png")
     x0, x1, y0, y1 = mouth_box(obj, 64)
