@@ -15,7 +15,7 @@ SENTENCES = ["ibu membuatkan susu buat adik setiap pagi dan malam", "fakta video
 
 
 def _key_owner():
-    """A mesh with one shape key per channel; its Key datablock carries a slotted action (Blender 5.0)."""
+    """A mesh with one shape key per channel; the F-curve collection of its Key's action (via the compat module)."""
     mesh = bpy.data.meshes.new("M")
     mesh.from_pydata([(0, 0, 0), (1, 0, 0), (0, 1, 0)], [], [(0, 1, 2)])
     obj = bpy.data.objects.new("M", mesh)
@@ -24,20 +24,17 @@ def _key_owner():
     for ch in targets.channels():
         obj.shape_key_add(name=ch, from_mix=False).value = 0.0
     key = mesh.shape_keys
-    ad = key.animation_data_create()
-    act = bpy.data.actions.new("coart")
-    slot = act.slots.new(id_type='KEY', name=key.name)
-    ad.action = act
-    ad.action_slot = slot
-    from bpy_extras.anim_utils import action_ensure_channelbag_for_slot
-    return action_ensure_channelbag_for_slot(act, slot)
+    from addon.blender import compat  # 4.5 LTS and 5.0 differ here
+    act, slot = compat.new_action_for(key, "coart")
+    compat.assign_action(key.animation_data_create(), act, slot)
+    return compat.fcurve_collection(act, slot)
 
 
 def _fcurve(cb, name, kl):
     """The add-on's own bulk writer, so the test checks what users get."""
     from addon.blender.keys import fill_fcurve
     kl = np.asarray(kl, np.float64)
-    return fill_fcurve(cb.fcurves, f'key_blocks["{name}"].value', kl[:, 0], kl[:, 1])
+    return fill_fcurve(cb, f'key_blocks["{name}"].value', kl[:, 0], kl[:, 1])
 
 
 @pytest.mark.parametrize("fps", (24.0, 30.0))
