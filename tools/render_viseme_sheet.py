@@ -7,7 +7,8 @@ Workbench, plus a contact sheet per sentence and a legend.
     /work/venv/bin/python tools/render_viseme_sheet.py [--out /tmp/viseme_sheet] [--size 256] [--fps 24]
         [--wide] ["sentence" ...]
 
-The "middle" is in mouth time (the sound's middle minus the anticipation), the moment the shape belongs to.
+The "middle" is the middle of the phoneme's sound interval, rounded to a frame: p/b/m/f/v close on the frames of
+their sound (coart/contacts.py) and a vowel shows on its own sound frames; the anticipation only shapes the approach.
 Tiles are named NN_<sentence#>_<phoneme>_f<frame>.png; legend.txt lists them with the channel values used.
 """
 from __future__ import annotations
@@ -39,11 +40,10 @@ def curves_at(anim: dict, frames):
 
 
 def picks(anim: dict) -> list[tuple[str, int]]:
-    lead = anim.get("controls", {}).get("anticipation", 0.04) * anim["fps"]
     seen = []
     for p in anim["phonemes"]:
         if p["symbol"] in SHOWN:
-            f = int(round(0.5 * (p["start_frame"] + p["end_frame"]) - lead))
+            f = int(round(0.5 * (p["start_frame"] + p["end_frame"])))
             seen.append((p["symbol"], max(f, anim["start_frame"])))
     return seen
 

@@ -118,14 +118,16 @@ def test_random_speech_min_hold(items, fps, style):
 
 @pytest.mark.parametrize("fps", FPS)
 def test_vowel_between_closures_is_held(fps):
-    """"bibi" at the base durations: the i between the two closures opens for whole frames of its own (the
-    closures are retimed, not the vowel dropped) and both b close."""
+    """"bibi" at the base durations: the i between the two closures opens on every frame of its own sound interval
+    (the closures sit on the b's sound frames and do not eat into it), at least min_hold frames where the i's sound
+    is that long (at 60 fps it is 75 ms, 4 frames, shorter than min_hold: a designed opening), and both b close."""
+    from addon.core.coart import hold
     an = analysis_from_phonemes(["b", "i", "b", "i"])
     anim, rep = check_guarantees(an, fps)
     check_min_hold(rep, fps)
     frames, V = sample(anim)
     j = list(anim["channels"]).index("AU25_LipsPart")
-    b2 = anim["phonemes"][2]
-    between = (frames > anim["phonemes"][0]["start_frame"]) & (frames < b2["end_frame"])
-    opened = V[between, j] > 0.05
-    assert opened.sum() >= round(fps / 12), V[between, j]
+    i1 = anim["phonemes"][1]
+    own = [f for f in frames.tolist() if i1["start_frame"] - 1e-9 <= f < i1["end_frame"] - 1e-9]
+    assert own and all(V[f - frames[0], j] > 0.05 for f in own), V[:, j]
+    assert len(own) >= min(hold.frames_for(1 / 12, fps), int(i1["end_frame"] - i1["start_frame"]))

@@ -5,10 +5,10 @@
 * values are clamped to [0, intensity] (blending a convex mix of clamped targets cannot overshoot; the clamp is
   only against rounding).
 
-Closure frames (the same rule for f/v): the integer frames of the mouth interval [start-lead, end-lead] that are not
-after the release; at least one frame inside the *sound* interval [start, end] (or, for a phoneme shorter than a
-frame that contains no integer frame, the frame nearest its middle); extended backwards to min_hold frames, not
-into the previous phoneme's sound start.
+Closure frames (the same rule for f/v) and the frames a vowel keeps of its own: coart/contacts.py — the integer
+frames inside the p/b/m's *sound* interval (extended backwards towards min_hold frames only where the previous
+phoneme keeps min_hold frames of its own). A vowel's own frames are pulled toward its target until the opening is
+visible (contacts.visible), and the hold filter may not fill them away (they are re-imposed after it, as closures are).
 """
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ import numpy as np
 
 from .. import tables
 from ..errors import LafalDataError
-from . import hold, targets
+from . import contacts, hold, targets
 
 RULES = ("at_most", "at_least", "exact")
 RELAX = 0.12  # seconds to relax into / out of a long pause
@@ -71,17 +71,6 @@ def candidate_frames(s_f: float, e_f: float) -> list[int]:
     return [int(math.floor(0.5 * (s_f + e_f) + 0.5))]
 
 
-def closure_frames(s_f: float, e_f: float, seg_lo: float, seg_hi: float) -> list[int]:
-    """Frames that carry the full closure of one phoneme (see module doc). Arguments in frames: the sound
-    interval [s_f, e_f] and the phoneme's mouth segment [seg_lo, seg_hi] (lead and min-hold already applied)."""
-    inside = candidate_frames(s_f, e_f)
-    mouth = list(range(math.ceil(seg_lo - 1e-9), math.floor(seg_hi + 1e-9) + 1))
-    both = [f for f in mouth if f in inside]
-    last = both[-1] if both else inside[0]   # the last closed frame before the release
-    first = min([f for f in mouth if f <= last] or [last])
-    return list(range(first, last + 1))
-
-
 def pause_gain(t: np.ndarray, pauses, lead: float) -> np.ndarray:
     """Gain per frame (mouth time t): 0 inside long pauses, cosine ramps of RELAX seconds at their edges."""
     g = np.ones_like(t)
@@ -97,34 +86,6 @@ def pause_gain(t: np.ndarray, pauses, lead: float) -> np.ndarray:
         w = np.minimum(up, down)
         g[m] = np.minimum(g[m], 0.5 + 0.5 * np.cos(np.pi * w))
     return g
-
-
-def closure_spans(s_f, e_f, seg_lo, seg_hi):
-    """Vectorised ``closure_frames``: first and last closure frame (inclusive) of every phoneme (arrays in frames)."""
-    lo_i, hi_i = np.ceil(s_f - 1e-9), np.floor(e_f + 1e-9)
-    near = np.floor(0.5 * (s_f + e_f) + 0.5)
-    empty = lo_i > hi_i
-    lo_i, hi_i = np.where(empty, near, lo_i), np.where(empty, near, hi_i)
-    m_lo, m_hi = np.ceil(seg_lo - 1e-9), np.floor(seg_hi + 1e-9)
-    b_lo, b_hi = np.maximum(lo_i, m_lo), np.minimum(hi_i, m_hi)
-    last = np.where(b_lo <= b_hi, b_hi, lo_i)          # the last closed frame before the release
-    first = np.where((m_lo <= m_hi) & (m_lo <= last), m_lo, last)
-    return first.astype(np.int64), last.astype(np.int64)
-
-
-def _separate(first: np.ndarray, last: np.ndarray):
-    """Constrained phonemes in a row ("mf", "mb") must not share a frame (the later one would undo the earlier one):
-    the later span starts after the earlier one ends; if nothing would be left of it, the earlier one ends a frame
-    before the later one's last frame instead. Spans in phoneme order (arrays of frames, inclusive)."""
-    first, last = first.copy(), last.copy()
-    for k in np.flatnonzero(first[1:] <= last[:-1]).tolist():
-        if first[k + 1] > last[k]:      # already fixed by an earlier step
-            continue
-        if last[k] + 1 <= last[k + 1]:
-            first[k + 1] = last[k] + 1
-        elif last[k + 1] - 1 >= first[k]:
-            last[k], first[k + 1] = last[k + 1] - 1, last[k + 1]
-    return first, last
 
 
 def _ranges(first: np.ndarray, last: np.ndarray):
@@ -158,14 +119,13 @@ def apply(values, cls_w, frames, start_frame, fps, timed, plan, controls, scaled
     mandatory = np.zeros(values.shape, dtype=bool)
     mandatory[rest] = True  # rest inside long pauses must come out exact through the keys
     rl = rules()
-    seg_of = {sg.phoneme: sg for sg in plan.segments if sg.kind == "phone" and sg.constrained}
-    ids = np.array([i for i, p in enumerate(timed) if p.viseme in rl], dtype=np.int64)
-    s_f = np.array([start_frame + timed[i].start * fps for i in ids])
-    e_f = np.array([start_frame + timed[i].end * fps for i in ids])
-    seg = [seg_of.get(i) for i in ids.tolist()]
-    lo_f = np.array([start_frame + sg.start * fps if sg else s for sg, s in zip(seg, s_f)])
-    hi_f = np.array([start_frame + sg.end * fps if sg else e for sg, e in zip(seg, e_f)])
-    first, last = _separate(*closure_spans(s_f, e_f, lo_f, hi_f))
+    w = hold.frames_for(controls.effective_min_hold, fps)
+    s_all = start_frame + np.array([p.start for p in timed]) * fps
+    e_all = start_frame + np.array([p.end for p in timed]) * fps
+    con = np.array([p.viseme in rl for p in timed], dtype=bool)
+    ids = np.flatnonzero(con)
+    first, last = contacts.closure_spans(s_all, e_all, con, w)
+    c_first, c_last = first, last
     first, last = np.maximum(first, f0) - f0, np.minimum(last, f0 + n_f - 1) - f0
     ok = first <= last
     ids, first, last = ids[ok], first[ok], last[ok]
@@ -186,9 +146,62 @@ def apply(values, cls_w, frames, start_frame, fps, timed, plan, controls, scaled
     for idx, T, rule_list in closures:
         _pull(values, idx, T, rule_list)
     hits = {i: list(range(a + f0, b + f0 + 1)) for i, a, b in zip(ids.tolist(), first.tolist(), last.tolist())}
-    hold.apply(values, hold.frames_for(controls.effective_min_hold, fps))
+    keep = _open_vowels(values, mandatory, timed, s_all, e_all, con, c_first, c_last, f0, n_f, w, scaled_target)
+    hold.apply(values, w)
     values[rest] = 0.0
     for idx, T, rule_list in closures:  # the hold pass may not undo a closure or a labiodental contact
         _pull(values, idx, T, rule_list)
+    if keep is not None:                # nor fill away a vowel's own frames between them
+        values[keep[0]] = keep[1]
     np.clip(values, 0.0, controls.intensity, out=values)
     return mandatory, hits
+
+
+def _open_vowels(values, mandatory, timed, s_all, e_all, con, c_first, c_last, f0, n_f, w, scaled_target):
+    """Give every vowel a visible opening on its own frames (contacts.vowel_spans), in place: a vowel with fewer than
+    w own frames borrows the missing ones from the frames next to it that are no closure (a consonant that does not
+    constrain the lips, or a pause), left first; if fewer than w of those frames show the opening already
+    (contacts.visible), all of them are pulled toward the vowel's target just far enough to show it. A span of w
+    visible frames survives the hold filter by itself; returns (rows, values) to re-impose after the filter for the
+    vowels that still have fewer (squeezed between two closures)."""
+    syms = [p.symbol for p in timed]
+    vid, lo, hi, _, _ = contacts.vowel_spans(s_all, e_all, syms, con, c_first, c_last)
+    lim_lo, lim_hi = contacts.span_limits(lo, hi, vid, con, c_first, c_last)
+    lim_lo = np.maximum(lim_lo, f0).astype(np.int64)
+    lim_hi = np.minimum(lim_hi, f0 + n_f - 1).astype(np.int64)
+    lo, hi = np.maximum(lo, f0), np.minimum(hi, f0 + n_f - 1)
+    ok = lo <= hi
+    vid, lo, hi, lim_lo, lim_hi = vid[ok], lo[ok], hi[ok], lim_lo[ok], lim_hi[ok]
+    if not len(vid):
+        return None
+    need = np.maximum(w - (hi - lo + 1), 0)
+    av_l, av_r = np.maximum(lo - lim_lo, 0), np.maximum(lim_hi - hi, 0)
+    take_l = np.minimum(av_l, need - np.minimum(av_r, need // 2))
+    take_r = np.minimum(av_r, need - take_l)
+    lo, hi = lo - take_l, hi + take_r
+    fr, owner = _ranges(lo, hi)
+    i_of = vid[owner]
+    units = [syms[i] for i in vid.tolist()]
+    names = list(dict.fromkeys(units + [u for pair in contacts.DIPHTHONGS.values() for u in pair]))
+    where = {u: k for k, u in enumerate(names)}
+    code = np.array([where[u] for u in units], dtype=np.int64)[owner]
+    for k in np.flatnonzero(np.isin(code, [where[d] for d in contacts.DIPHTHONGS if d in where])).tolist():
+        i = int(i_of[k])    # a diphthong's frames show its first vowel, then its second
+        code[k] = where[contacts.vowel_target(syms[i], fr[k], s_all[i], e_all[i])]
+    T = np.stack([scaled_target(u) for u in names])[code]
+    thr25, thr24 = contacts.thresholds(T, scaled_target)
+    idx = fr - f0
+    v = values[idx]
+    j25, j24 = contacts.J25, contacts.J24
+    w25 = np.where(v[:, j25] < thr25, (thr25 - v[:, j25]) / np.maximum(T[:, j25] - v[:, j25], 1e-12), 0.0)
+    w24 = np.where(v[:, j24] > thr24, (v[:, j24] - thr24) / np.maximum(v[:, j24] - T[:, j24], 1e-12), 0.0)
+    wt = np.clip(np.maximum(w25, w24), 0.0, 1.0)
+    # a vowel with w visible frames (or all of them, if it has fewer) shows already: leave its co-articulation
+    span = hi - lo + 1
+    seen = np.bincount(owner, weights=(wt == 0), minlength=len(vid))
+    wt[(seen >= np.minimum(span, w))[owner]] = 0.0
+    values[idx] = v + wt[:, None] * (T - v)
+    mandatory[idx[wt > 0]] = True
+    rows = idx[(span < w)[owner]]
+    mandatory[rows] = True
+    return rows, values[rows].copy()

@@ -6,6 +6,9 @@ Curves are evaluated at integer frames as Blender draws them (auto-clamped Bézi
 * holds: on every channel, the significant extrema (swing >= SWING x intensity to both neighbouring extrema) and
   their hold = width at half the smaller swing; shortest hold, and flickers = moments (channels within a frame of
   each other count once) with a hold shorter than FLICKER x min_hold (min_hold in whole frames, coart/hold.py);
+  a short hold on the frames of a p/b/m closure or f/v contact that the timing left shorter than min_hold, or on the
+  own frames of a vowel squeezed between two of them (coart/contacts.py: the same frames the constraints pass
+  designed), is a designed contact, not a flicker: those are counted and listed apart, so nothing is hidden;
 * largest per-frame change of any channel; lead: the setting, and the measured mean time from the first closed frame
   to the sound start of p/b/m; long pauses that reach rest, short pauses that hold.
 """
@@ -16,7 +19,7 @@ import math
 import numpy as np
 
 from ..errors import LafalInputError
-from . import constraints, hold, keys, targets, timings
+from . import constraints, contacts, hold, keys, targets, timings
 from .controls import Controls, make_controls
 
 SWING = 0.1     # a change smaller than this (times intensity) is not a shape
@@ -88,6 +91,31 @@ def _holds(y: np.ndarray, swing: float) -> list[tuple[float, int]]:
     return out
 
 
+def _moments(holds):
+    """One event per moment: short holds on several channels within a frame of each other are one shape."""
+    return [h for k, h in enumerate(holds) if k == 0 or h[2] - holds[k - 1][2] > 1]
+
+
+def designed_frames(ph, rl, w: int) -> set[int]:
+    """Frames of the designed short contacts (coart/contacts.py): closures/contacts shorter than w frames, and the
+    own frames (fewer than w) of a vowel with a closure/contact frame right before and right after them."""
+    if w <= 1 or not ph:
+        return set()
+    s_f = np.array([p[2] for p in ph])
+    e_f = np.array([p[3] for p in ph])
+    con = np.array([p[1] in rl for p in ph], dtype=bool)
+    first, last = contacts.closure_spans(s_f, e_f, con, w)
+    out = set()
+    for a, b in zip(first.tolist(), last.tolist()):
+        if b - a + 1 < w:
+            out.update(range(a, b + 1))
+    _, lo, hi, left, right = contacts.vowel_spans(s_f, e_f, [p[0] for p in ph], con, first, last)
+    for a, b, l_, r_ in zip(lo.tolist(), hi.tolist(), left.tolist(), right.tolist()):
+        if l_ and r_ and 0 < b - a + 1 < w:
+            out.update(range(a, b + 1))
+    return out
+
+
 def report(animation: dict, analysis: dict | None = None) -> dict:
     if not isinstance(animation, dict):
         raise LafalInputError("The animation must be a JSON object (the output of animate).")
@@ -132,10 +160,13 @@ def report(animation: dict, analysis: dict | None = None) -> dict:
     # min_hold in the whole frames the hold pass works in (coart/hold.py): 2 frames at 25 fps, not 2.08
     w = hold.frames_for(c.effective_min_hold, fps)
     min_hold_f = w if w > 1 else c.effective_min_hold * fps
-    flickers = sorted((h for h in holds if h[0] < FLICKER * min_hold_f), key=lambda h: h[2])
-    # one flicker per moment: short holds on several channels within a frame of each other are one shape
-    events = [h for k, h in enumerate(flickers) if k == 0 or h[2] - flickers[k - 1][2] > 1]
-    shortest = min(holds) if holds else None
+    designed = designed_frames(ph, rl, w)
+    short = sorted((h for h in holds if h[0] < FLICKER * min_hold_f), key=lambda h: h[2])
+    flickers = [h for h in short if h[2] not in designed]
+    contacts_1f = [h for h in short if h[2] in designed]
+    events, d_events = _moments(flickers), _moments(contacts_1f)
+    shortest = min((h for h in holds if h[2] not in designed or h[0] >= FLICKER * min_hold_f), default=None)
+    shortest_d = min(contacts_1f, default=None)
     d = np.abs(np.diff(V, axis=0)) if len(V) > 1 else np.zeros((1, len(names)))
     fi, cj = np.unravel_index(int(np.argmax(d)), d.shape)
     rest = np.all(V <= 1e-3, axis=1)
@@ -160,6 +191,9 @@ def report(animation: dict, analysis: dict | None = None) -> dict:
         "shortest_hold_at": f"{shortest[1]}@{shortest[2]}" if shortest else None,
         "flicker_count": len(events), "flicker_threshold_ms": round(FLICKER * min_hold_f / fps * 1000, 1),
         "flickers": [f"{n}@{f} ({w:.2f} frames)" for w, n, f in flickers[:20]],
+        "designed_contacts": len(d_events),
+        "designed_contacts_at": [f"{n}@{f} ({w:.2f} frames)" for w, n, f in contacts_1f[:20]],
+        "shortest_designed_hold_frames": round(shortest_d[0], 2) if shortest_d else None,
         "largest_change": round(float(d[fi, cj]), 4), "largest_change_at": f"{names[cj]}@{int(frames[fi])}",
         "lead_ms_setting": round(c.anticipation * 1000, 1),
         "closure_lead_ms_measured": round(float(np.mean(leads)), 1) if leads else None,
@@ -182,6 +216,8 @@ def format_report(rep: dict) -> str:
                      f"({rep['shortest_hold_ms']:.0f} ms, {rep['shortest_hold_at']})")
     lines += [
         f"  flickers (< {rep['flicker_threshold_ms']:.0f} ms):        {rep['flicker_count']}",
+        f"  designed short contacts:    {rep['designed_contacts']} (closures, lip-teeth contacts and vowel openings "
+        "the timing leaves shorter than the minimum hold)",
         f"  largest change per frame:   {rep['largest_change']:.2f} ({rep['largest_change_at']})",
         f"  mouth leads the sound by:   {rep['lead_ms_setting']:.0f} ms (setting); lips close "
         + ("n/a" if rep["closure_lead_ms_measured"] is None else f"{rep['closure_lead_ms_measured']:.0f} ms")

@@ -1,0 +1,140 @@
+"""Which integer frames carry a p/b/m closure or an f/v contact, and which frames a vowel keeps of its own.
+
+Shared by the constraints pass (which imposes them) and the report (which must not call a designed contact a
+flicker), so both count exactly the same frames. Everything in frames (absolute, start_frame included).
+
+* Closure frames of a p/b/m (contact frames of an f/v): the integer frames inside its sound interval [start, end)
+  — the acoustic interval of a bilabial is its closure, the burst ends it — or the frame nearest its middle when none
+  is inside. The mouth lead shapes the blended approach (dominance pass), not the closure itself. A closure shorter
+  than the min-hold window w (coart/hold.py) is extended backwards, a frame at a time up to w frames in all, into a
+  pause freely and into the previous phoneme only while that one keeps at least w integer frames of its own: slower
+  speech gets w-frame closures, fast speech gets 1-frame closures rather than swallowing a vowel.
+* Own frames of a vowel: the integer frames of its sound interval that are no closure/contact frame. On them the
+  vowel must show: it reaches a visible opening (``visible``) and the hold filter may not fill it away.
+* Visible opening: AU25 (lips part) at least min(the vowel's own AU25, the u's AU25) and AU24 (lip press) at most
+  PRESS_VISIBLE of the closure's press. The u's lips part (0.25 at intensity 1) is the smallest opening any vowel
+  has in viseme/phoneme_targets.tsv, so it is the least a vowel can show and still read as open; a press above about
+  a quarter of the closure's 0.7 (0.175) holds the lips together against that parting on the face.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .. import phonemes
+from . import targets
+
+PRESS_VISIBLE = 0.25  # of the closure's AU24 target: the most lip press a visible vowel opening may keep
+DIPHTHONGS = {"au": ("a", "u"), "ai": ("a", "i"), "oi": ("o", "i")}
+J25, J24 = targets.channel_index("AU25_LipsPart"), targets.channel_index("AU24_LipPressor")
+
+
+def sound_frames(s_f, e_f):
+    """Inclusive integer bounds (lo, hi) of the frames inside [s_f, e_f) (hi < lo: none)."""
+    return np.ceil(np.asarray(s_f, float) - 1e-9), np.ceil(np.asarray(e_f, float) - 1e-9) - 1
+
+
+def closure_spans(s_f, e_f, constrained, w: int):
+    """First and last closure frame (inclusive int arrays) of every constrained phoneme, in phoneme order.
+    ``s_f``/``e_f``: sound intervals of *all* phonemes in frames, ``constrained``: bool mask (p/b/m/f/v)."""
+    s_f, e_f = np.asarray(s_f, float), np.asarray(e_f, float)
+    constrained = np.asarray(constrained, bool)
+    lo, hi = sound_frames(s_f, e_f)
+    near = np.floor(0.5 * (s_f + e_f) + 0.5)
+    empty = lo > hi
+    lo_c, hi_c = np.where(empty, near, lo), np.where(empty, near, hi)
+    ids = np.flatnonzero(constrained)
+    first, last = lo_c[ids].copy(), hi_c[ids].copy()
+    if w > 1 and len(ids):
+        need = np.maximum(w - (last - first + 1), 0)
+        prev = ids - 1
+        has_prev = prev >= 0
+        pp = np.maximum(prev, 0)
+        prev_hi = np.where(has_prev, hi[pp], -np.inf)
+        # the previous phoneme's own frames start after the closure before it (if that one reaches into it)
+        last_before = np.full(len(s_f), -np.inf)
+        last_before[ids] = last
+        last_before = np.maximum.accumulate(last_before)           # last closure frame up to each phoneme
+        lb = np.where(prev >= 1, last_before[np.maximum(prev - 1, 0)], -np.inf)
+        own_lo = np.where(has_prev, np.maximum(lo[pp], lb + 1), np.inf)
+        top = np.minimum(prev_hi, first - 1)
+        own = np.where(has_prev & ~constrained[pp], np.maximum(top - own_lo + 1, 0), 0)
+        lp = np.where(has_prev, last_before[pp], -np.inf)             # closures up to the previous phoneme
+        gap = np.clip(first - 1 - np.maximum(prev_hi, lp), 0, need)  # frames of a pause before it: free
+        take = gap + np.clip(own - w, 0, need - gap)
+        first = first - take
+    first, last = _separate(first.astype(np.int64), last.astype(np.int64))
+    return first, last
+
+
+def _separate(first: np.ndarray, last: np.ndarray):
+    """Constrained phonemes in a row ("mf", "mb") must not share a frame (the later one would undo the earlier one):
+    the later span starts after the earlier one ends; if nothing would be left of it, the earlier one ends a frame
+    before the later one's last frame instead. Spans in phoneme order (arrays of frames, inclusive)."""
+    first, last = first.copy(), last.copy()
+    for k in np.flatnonzero(first[1:] <= last[:-1]).tolist():
+        if first[k + 1] > last[k]:      # already fixed by an earlier step
+            continue
+        if last[k] + 1 <= last[k + 1]:
+            first[k + 1] = last[k] + 1
+        elif last[k + 1] - 1 >= first[k]:
+            last[k], first[k + 1] = last[k + 1] - 1, last[k + 1]
+    return first, last
+
+
+def vowel_spans(s_f, e_f, symbols, constrained, first, last):
+    """(phoneme indices, lo, hi) of every vowel's own frames (inclusive; hi < lo when a vowel keeps none), and
+    whether a closure/contact frame touches the span on the left and on the right."""
+    s_f, e_f = np.asarray(s_f, float), np.asarray(e_f, float)
+    n = len(s_f)
+    vow = set(phonemes.VOWELS)
+    ids = np.array([i for i, s in enumerate(symbols) if s in vow], dtype=np.int64)
+    lo, hi = sound_frames(s_f, e_f)
+    cid = np.flatnonzero(np.asarray(constrained, bool))
+    lb = np.full(n, -np.inf)
+    lb[cid] = last
+    lb = np.maximum.accumulate(lb)                   # last closure frame of phonemes up to i
+    fa = np.full(n, np.inf)
+    fa[cid] = first
+    fa = np.minimum.accumulate(fa[::-1])[::-1]       # first closure frame of phonemes from i on
+    if not len(ids):
+        z = np.zeros(0, np.int64)
+        return ids, z, z, z.astype(bool), z.astype(bool)
+    before = lb[np.maximum(ids - 1, 0)] if n else lb
+    before = np.where(ids >= 1, before, -np.inf)
+    after = np.where(ids + 1 < n, fa[np.minimum(ids + 1, n - 1)], np.inf)
+    v_lo = np.maximum(lo[ids], before + 1)
+    v_hi = np.minimum(hi[ids], after - 1)
+    return ids, v_lo.astype(np.int64), v_hi.astype(np.int64), before + 1 == v_lo, after - 1 == v_hi
+
+
+def span_limits(lo, hi, vid, constrained, first, last):
+    """For vowel spans (lo, hi) of phonemes ``vid``: the first and last frame a span may grow to without touching a
+    closure/contact frame (+-inf where none limits it)."""
+    cid = np.flatnonzero(np.asarray(constrained, bool))
+    if not len(cid):
+        return np.full(len(lo), -np.inf), np.full(len(lo), np.inf)
+    k = np.searchsorted(cid, vid)                     # constrained phonemes before vowel i: cid[:k]
+    pl = np.where(k > 0, last[np.maximum(k - 1, 0)], -np.inf)
+    nf = np.where(k < len(cid), first[np.minimum(k, len(cid) - 1)], np.inf)
+    return np.minimum(pl + 1, lo), np.maximum(nf - 1, hi)
+
+
+def vowel_target(symbol: str, frame: float, s_f: float, e_f: float) -> str:
+    """The vowel whose shape frame ``frame`` of ``symbol`` shows (a diphthong glides from its first vowel to its
+    second at the middle of its sound)."""
+    if symbol in DIPHTHONGS:
+        return DIPHTHONGS[symbol][0 if frame < 0.5 * (s_f + e_f) else 1]
+    return symbol
+
+
+def thresholds(T: np.ndarray, scaled_target):
+    """Per row of vowel targets ``T`` (rows, C): (least AU25, most AU24) of a visible opening (module doc)."""
+    u25 = float(scaled_target("u")[J25])
+    thr25 = np.minimum(T[:, J25], u25)
+    thr24 = PRESS_VISIBLE * float(scaled_target("b")[J24])
+    return thr25, np.full(len(T), thr24)
+
+
+def visible(V: np.ndarray, thr25: np.ndarray, thr24: np.ndarray, tol: float = 1e-6) -> np.ndarray:
+    """Per row of values ``V``: is the opening visible?"""
+    return (V[:, J25] >= thr25 - tol) & (V[:, J24] <= thr24 + tol)
