@@ -200,15 +200,31 @@ def run(args) -> int:
               f"{r['frames'][0]:.0f}-{r['frames'][1]:.0f}" + (f", sound {r['strip']}" if r["strip"] else ""))
     if args.out:
         os.makedirs(out_dir, exist_ok=True)
-        bpy.ops.wm.save_as_mainfile(filepath=os.path.abspath(args.out), compress=True)
-        # Sound paths relative to the .blend, so the folder can be moved or shared as a whole.
-        bpy.ops.file.make_paths_relative()
-        bpy.ops.wm.save_mainfile(compress=True)
+        save_blend(os.path.abspath(args.out))
         print(f"saved {args.out}")
     if args.render:
         render(scene, args.render, engine, resolution, with_audio=any(r["strip"] for r in results))
         print(f"rendered {args.render} ({scene.frame_end - scene.frame_start + 1} frames, {engine})")
     return 0
+
+
+def save_blend(out: str) -> None:
+    """Save to ``out``: the input file's own relative paths are remapped by Blender; Lafal's sounds are then made
+    relative to the new .blend ("//lafal_audio/..."), so the folder can be moved or shared whole."""
+    for snd in bpy.data.sounds:
+        snd.filepath = bpy.path.abspath(snd.filepath)
+    bpy.ops.wm.save_as_mainfile(filepath=out, compress=True)
+    for snd in bpy.data.sounds:
+        try:
+            snd.filepath = "//" + os.path.relpath(snd.filepath, os.path.dirname(out)).replace(os.sep, "/")
+        except ValueError:   # another drive (Windows): keep it absolute
+            pass
+    prefs = bpy.context.preferences.filepaths
+    versions, prefs.save_version = prefs.save_version, 0   # no .blend1 from this second save
+    try:
+        bpy.ops.wm.save_mainfile(compress=True)
+    finally:
+        prefs.save_version = versions
 
 
 def main(argv=None) -> int:

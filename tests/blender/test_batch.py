@@ -99,3 +99,17 @@ def test_blender_script_parses_args_after_dashdash(face_blend, tmp_path, monkeyp
     runpy.run_path(str(ROOT / "tools" / "lafal_blender.py"), run_name="__main__")
     assert out.is_file()
     assert len(compat.strips(bpy.context.scene.sequence_editor)) == 0 if bpy.context.scene.sequence_editor else True
+
+
+def test_guide_voice_sound_is_relative_to_the_saved_blend(face_blend, tmp_path):
+    out = tmp_path / "shot" / "line.blend"
+    assert batch.main(["--text", "bapak makan", "--blend", str(face_blend), "--out", str(out),
+                       "--guide-voice"]) == 0
+    assert not (tmp_path / "shot" / "line.blend1").exists()
+    moved = tmp_path / "moved"
+    (tmp_path / "shot").rename(moved)          # the folder travels as a whole
+    bpy.ops.wm.open_mainfile(filepath=str(moved / "line.blend"))
+    snd = bpy.data.sounds[0]
+    assert snd.filepath.startswith("//lafal_audio/")
+    import os
+    assert os.path.isfile(bpy.path.abspath(snd.filepath))
