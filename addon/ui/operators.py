@@ -10,6 +10,17 @@ from ..core.errors import LafalError
 
 
 
+def _poll_target(cls, context) -> bool:
+    """Poll of the operators that need a usable target; says why when it is not."""
+    if context.scene is None or not hasattr(context.scene, "lafal"):
+        return False
+    problem = _target_problem(context)
+    if problem:
+        cls.poll_message_set(problem)
+        return False
+    return True
+
+
 def _settings(context):
     return context.scene.lafal
 
@@ -49,13 +60,7 @@ class LAFAL_OT_generate(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        if context.scene is None or not hasattr(context.scene, "lafal"):
-            return False
-        problem = _target_problem(context)
-        if problem:
-            cls.poll_message_set(problem)
-            return False
-        return True
+        return _poll_target(cls, context)
 
     def _requests(self, context) -> list[line.LineRequest]:
         s = _settings(context)
@@ -187,13 +192,7 @@ class LAFAL_OT_automap(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        if context.scene is None or not hasattr(context.scene, "lafal"):
-            return False
-        problem = _target_problem(context)
-        if problem:
-            cls.poll_message_set(problem)
-            return False
-        return True
+        return _poll_target(cls, context)
 
     def execute(self, context):
         s = _settings(context)

@@ -48,13 +48,17 @@ class LAFAL_PT_main(bpy.types.Panel):
         row.operator("lafal.add_face", icon="MONKEY")
 
 
-class LAFAL_PT_sound(bpy.types.Panel):
-    bl_idname = "LAFAL_PT_sound"
-    bl_label = "Sound"
+class _LafalSubPanel:
+    """Sidebar placement shared by the sub-panels of LAFAL_PT_main."""
     bl_space_type = "VIEW_3D"
     bl_region_type = "UI"
     bl_category = "Lafal"
     bl_parent_id = "LAFAL_PT_main"
+
+
+class LAFAL_PT_sound(_LafalSubPanel, bpy.types.Panel):
+    bl_idname = "LAFAL_PT_sound"
+    bl_label = "Sound"
 
     def draw(self, context):
         s = context.scene.lafal
@@ -72,13 +76,9 @@ class LAFAL_PT_sound(bpy.types.Panel):
         layout.prop(s, "markers")
 
 
-class LAFAL_PT_mapping(bpy.types.Panel):
+class LAFAL_PT_mapping(_LafalSubPanel, bpy.types.Panel):
     bl_idname = "LAFAL_PT_mapping"
     bl_label = "Channel Mapping"
-    bl_space_type = "VIEW_3D"
-    bl_region_type = "UI"
-    bl_category = "Lafal"
-    bl_parent_id = "LAFAL_PT_main"
     bl_options = {"DEFAULT_CLOSED"}
 
     def draw(self, context):
@@ -90,13 +90,9 @@ class LAFAL_PT_mapping(bpy.types.Panel):
         layout.template_list("LAFAL_UL_mapping", "", s, "mapping", s, "mapping_index", rows=6)
 
 
-class LAFAL_PT_controls(bpy.types.Panel):
+class LAFAL_PT_controls(_LafalSubPanel, bpy.types.Panel):
     bl_idname = "LAFAL_PT_controls"
     bl_label = "Controls"
-    bl_space_type = "VIEW_3D"
-    bl_region_type = "UI"
-    bl_category = "Lafal"
-    bl_parent_id = "LAFAL_PT_main"
 
     def draw(self, context):
         s = context.scene.lafal
