@@ -113,3 +113,13 @@ def test_guide_voice_sound_is_relative_to_the_saved_blend(face_blend, tmp_path):
     assert snd.filepath.startswith("//lafal_audio/")
     import os
     assert os.path.isfile(bpy.path.abspath(snd.filepath))
+
+
+def test_the_example_shot_list_and_lexicon_run(tmp_path):
+    out = tmp_path / "shots.blend"
+    assert batch.main(["--shots", str(ROOT / "examples" / "shots.tsv"), "--lexicon",
+                       str(ROOT / "examples" / "lexicon.tsv"), "--out", str(out)]) == 0
+    bpy.ops.wm.open_mainfile(filepath=str(out))
+    key = bpy.data.objects["LafalFace"].data.shape_keys
+    assert keys.line_ids(key) == ["sc1_01", "sc1_02", "sc1_03"]
+    assert keys.line_frame_range(key, "sc1_03")[0] == 200
