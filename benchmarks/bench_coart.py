@@ -1,8 +1,10 @@
-"""Benchmark: co-articulation curves for one hour of dialogue (~9,000 words) — target < 2 s.
+"""Benchmark: co-articulation curves for one hour of dialogue (~9,000 words) — target < 2 s — and for 1,000 short
+lines of one sentence each (the Blender batch case, where the fixed cost per call counts) — target < 3 ms a line.
 
-The analysis is the paper's ten Table-5 sentences (analyze) concatenated with 0.5 s pauses until ~9,000 words.
+The analysis is the paper's ten Table-5 sentences (analyze) concatenated with 0.5 s pauses until ~9,000 words; the
+lines are the same ten sentences, one animate call each (analyze is not timed).
 Baseline, measured in the same process: a naive pure-Python per-frame loop (every frame x every segment x every
-channel, the textbook Cohen–Massaro sum) on a sample, extrapolated to the hour.
+channel, the textbook Cohen–Massaro sum) on a sample, extrapolated to the hour (or per line).
 Run: python benchmarks/bench_coart.py
 """
 from __future__ import annotations
@@ -80,6 +82,19 @@ def main() -> int:
     print(f"animate: {el:.2f} s  (target < 2 s)  -> {keys} keys over {len(anim['channels'])} channels")
     print(f"naive per-frame Python loop: {el_naive:.1f} s estimated for the hour (measured on {sample:g} s)")
     print(f"ratio naive / animate: {el_naive / el:.0f}x")
+    # 1,000 short lines, one sentence each
+    texts = [t.strip() for t in SENTENCES.read_text(encoding="utf-8").split("\n")] if SENTENCES.exists() else FALLBACK
+    lines = [analyze(t) for t in texts if t]
+    n_lines = 1000
+    t0 = time.perf_counter()
+    n_keys = sum(sum(len(v) for v in animate(lines[i % len(lines)], fps=fps)["channels"].values())
+                 for i in range(n_lines))
+    per_line = (time.perf_counter() - t0) / n_lines
+    naive_line = sum(naive(a, fps, a["duration"]) for a in lines) / len(lines)
+    print(f"lines: {n_lines} one-sentence lines, {per_line * 1000:.2f} ms per line ({per_line:.4f} s; target < 3 ms), "
+          f"{n_keys / n_lines:.0f} keys per line")
+    print(f"naive per-frame Python loop: {naive_line * 1000:.1f} ms per line; ratio naive / animate: "
+          f"{naive_line / per_line:.0f}x")
     return 0
 
 

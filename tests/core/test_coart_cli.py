@@ -56,3 +56,18 @@ def test_bad_input_api():
         animate({"words": [{"syllables": [{"phonemes": [{"symbol": "a", "start": 0.2, "end": 0.1}]}]}]})
     with pytest.raises(LafalInputError):
         report({"fps": 24, "start_frame": 1, "channels": {"AU26_JawDrop": [[2, 0], [1, 0]]}})
+
+
+@pytest.mark.parametrize("ms, words", [(-20.4, "20 ms after the p/b/m sound starts"),
+                                       (11.0, "11 ms before the p/b/m sound starts"),
+                                       (0.2, "as the p/b/m sound starts"), (None, "n/a")])
+def test_report_closure_timing_reads_naturally(ms, words):
+    from addon.core.analyze import analyze
+    from addon.core.coart import animate, format_report, report
+    rep = report(animate(analyze("saya makan bubur")))
+    assert isinstance(rep["closure_lead_ms_measured"], float)  # the JSON field stays a signed number
+    rep["closure_lead_ms_measured"] = ms
+    line = next(x for x in format_report(rep).splitlines() if "lip closure timing" in x)
+    assert words in line and "-" not in line.split(":", 1)[1].split("(")[0], line
+    if ms is not None:
+        assert f"shapes lead by {rep['lead_ms_setting']:.0f} ms" in line

@@ -105,3 +105,25 @@ def test_hold_filter_merges_narrow_shapes_and_keeps_ramps():
     assert np.allclose(out[7:14, 0], y[7:14, 0])  # a ramp (designed in-between) is untouched
     assert out[14, 0] == 0.4                     # a one-frame dip is filled
     assert hold.frames_for(1 / 12, 24) == 2 and hold.frames_for(1 / 12, 25) == 2 and hold.frames_for(1 / 12, 60) == 5 and hold.frames_for(0, 24) == 1
+
+
+@pytest.mark.parametrize("fps", (24.0, 30.0, 60.0))
+@pytest.mark.parametrize("text, vowel, names", [
+    ("bibi", "i", ("AU20_LipStretcher", "AU12_LipCornerPuller")),   # spreading carries through the closure
+    ("ubu", "u", ("AU18_LipPucker",)),                               # ... and so does rounding
+])
+def test_closure_keeps_vowel_spread_and_rounding(text, vowel, names, fps):
+    an = analyze(text)
+    anim = animate(an, fps=fps)
+    r = run_passes(an, fps, 1, make_controls())
+    closure = sorted(f for fr in r["closure_frames"].values() for f in fr)
+    assert closure
+    for name in names:
+        vowel_peak = max(at(anim, name, f) for p in anim["phonemes"] if p["symbol"] == vowel
+                         for f in range(int(np.ceil(p["start_frame"])), int(np.floor(p["end_frame"])) + 1))
+        assert vowel_peak > 0.2, name
+        on_closure = min(at(anim, name, f) for f in closure)
+        assert on_closure >= 0.5 * vowel_peak, (name, on_closure, vowel_peak)
+        # the closure itself is unchanged: lips shut and pressed on those frames
+        for f in closure:
+            assert at(anim, "AU25_LipsPart", f) == 0 and at(anim, "AU24_LipPressor", f) >= 0.7 - 1e-3

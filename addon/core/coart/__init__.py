@@ -5,7 +5,7 @@ Passes, each a module with a testable function, in the spirit of Rhubarb's anima
   segments     phonemes → mouth-time segments, lead, pauses, min hold, diphones         (segments.plan)
   dominance    Cohen–Massaro blending per channel at integer frames                     (dominance.blend)
   constraints  pauses relax, p/b/m closure, f/v labiodental, clamp                      (constraints.apply)
-  keys         few [frame, value] keys per channel, no Bézier overshoot                 (keys.channel_keys)
+  keys         few [frame, value] keys per channel, no Bézier overshoot                 (keys.all_channel_keys)
 """
 from __future__ import annotations
 
@@ -30,6 +30,14 @@ def _check_start(start_frame) -> int:
     return int(start_frame)
 
 
+@functools.lru_cache(maxsize=4096)
+def _scaled(unit: str, controls: Controls) -> np.ndarray:
+    """A phoneme's target after the controls (cached across calls: a batch of lines shares its controls)."""
+    out = targets.scale(targets.phoneme_target(unit), controls)
+    out.setflags(write=False)
+    return out
+
+
 def run_passes(analysis: dict, fps: float, start_frame: int, controls: Controls) -> dict:
     """All passes; returns the intermediate results (for tests and the report)."""
     timed = timings.read(analysis)
@@ -37,10 +45,7 @@ def run_passes(analysis: dict, fps: float, start_frame: int, controls: Controls)
     n = int(math.ceil(plan.end_time * fps)) + 1
     frames = np.arange(start_frame, start_frame + n)
 
-    @functools.lru_cache(maxsize=None)
-    def scaled(unit: str) -> np.ndarray:
-        return targets.scale(targets.phoneme_target(unit), controls)
-
+    scaled = functools.partial(_scaled, controls=controls)
     units = [s.unit for s in plan.segments]
     names = list(dict.fromkeys(units))
     where = {u: k for k, u in enumerate(names)}
@@ -73,17 +78,19 @@ def animate(analysis: dict, fps: float = 24.0, start_frame: int = 1, **controls)
 def _animate(analysis: dict, fps: float, start_frame: int, c: Controls) -> dict:
     r = run_passes(analysis, fps, start_frame, c)
     frames, values, mandatory = r["frames"], r["values"], r["mandatory"]
-    channels = {name: keys.channel_keys(frames, values[:, j], mandatory[:, j], c.tolerance)
-                for j, name in enumerate(targets.channels())}
-    fr = lambda t: round(start_frame + t * fps, 3)  # noqa: E731
-    phon = [{"symbol": p.symbol, "viseme": p.viseme, "start_frame": fr(p.start), "end_frame": fr(p.end)}
-            for p in r["timed"]]
+    channels = dict(zip(targets.channels(), keys.all_channel_keys(frames, values, mandatory, c.tolerance)))
+    timed, dip = r["timed"], r["plan"].diphones
+    # sound time -> frame, once per distinct time (phoneme boundaries repeat as diphone boundaries)
+    times = {t for p in timed for t in (p.start, p.end)} | {t for d in dip for t in d[2:]}
+    fr = {t: round(start_frame + t * fps, 3) for t in times}
+    phon = [{"symbol": p.symbol, "viseme": p.viseme, "start_frame": fr[p.start], "end_frame": fr[p.end]}
+            for p in timed]
     w = np.round(r["class_weights"], 3).tolist()
     return {
         "fps": _num(fps), "start_frame": start_frame, "channels": channels, "phonemes": phon,
-        "frames": [{"frame": int(f), "weights": row} for f, row in zip(frames.tolist(), w)],
+        "frames": [{"frame": f, "weights": row} for f, row in zip(frames.tolist(), w)],
         # extras (consumers ignore what they don't know)
-        "diphones": [{"from": a, "to": b, "start_frame": fr(s), "end_frame": fr(e)} for a, b, s, e in r["plan"].diphones],
+        "diphones": [{"from": a, "to": b, "start_frame": fr[s], "end_frame": fr[e]} for a, b, s, e in dip],
         "controls": c.as_dict(),
-        "merged": [r["timed"][i].symbol + f"@{fr(r['timed'][i].start)}" for i in r["plan"].merged],
+        "merged": [timed[i].symbol + f"@{fr[timed[i].start]}" for i in r["plan"].merged],
     }

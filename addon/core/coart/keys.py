@@ -1,7 +1,7 @@
 """Pass 5 — keys: simplify each per-frame channel to few [frame, value] keys for Bézier (auto-clamped) F-curves.
 
 Kept: the first and last frame, every turning point (local extremum or end of a flat run) that stands out by more
-than the tolerance, then, greedily, the worst frame until both linear interpolation and the auto-clamped Bézier through the keys stay
+than the tolerance, every mandatory frame that is not inside a flat run (it must come out exact), then, greedily, the worst frame until both linear interpolation and the auto-clamped Bézier through the keys stay
 within ``tolerance`` of the per-frame curve at every integer frame, and exact (half the rounding step) on the
 mandatory frames (closures, labiodental targets).
 
@@ -12,6 +12,13 @@ auto smoothing 'NONE' (checked against bpy in tests/blender/test_coart_bezier.py
 secants, x-length 1/2.5614 of the interval (at most 5x the other side), clamped and aligned, and the Bézier solved
 in x. The F-curve writer must set ``fcurve.auto_smoothing = 'NONE'``: Blender's default for new curves,
 'CONT_ACCEL', solves the handles globally and can differ by a few hundredths.
+
+Speed: all channels are simplified in one pass. They are laid end to end in one flat series (a channel's first and
+last frame are always keys, and no sample is ever assigned to the span from one channel's last key to the next
+one's first), so every round of the greedy loop is a handful of numpy calls for all channels together, and after a
+round only the spans next to the new keys are re-evaluated. Constant channels (all-zero or flat) are answered with
+their two end keys without entering the loop. The result is the same as simplifying channel by channel; a long
+clip goes in batches of about BLOCK samples (whole channels), which keeps the arrays in cache.
 """
 from __future__ import annotations
 
@@ -20,68 +27,104 @@ import numpy as np
 DECIMALS = 4
 MAX_ROUNDS = 60
 EXACT = 0.5 * 10 ** -DECIMALS
-
-
-def turning_points(y: np.ndarray) -> np.ndarray:
-    """Boolean mask: first, last, extrema and flat-run ends of a 1-D series."""
-    n = len(y)
-    keep = np.zeros(n, dtype=bool)
-    keep[0] = keep[-1] = True
-    if n > 2:
-        d1, d2 = np.diff(y)[:-1], np.diff(y)[1:]
-        mono = ((d1 > 0) & (d2 > 0)) | ((d1 < 0) & (d2 < 0)) | ((d1 == 0) & (d2 == 0))
-        keep[1:-1] = ~mono
-    return keep
-
-
+BLOCK = 1 << 16  # samples per batch of channels (a long clip goes channel by channel)
 HANDLE = 2.5614  # Blender: an auto handle reaches 1/2.5614 of its interval in x (BKE_nurb_handle_calc)
 RATIO = 5.0      # ... but no longer than 5 x the handle on the other side
 
 
-def _tangents(x: np.ndarray, y: np.ndarray):
+def turning_points(y: np.ndarray) -> np.ndarray:
+    """Boolean mask: first, last, extrema and flat-run ends along the last axis (1-D, or one row per channel)."""
+    keep = np.zeros(y.shape, dtype=bool)
+    keep[..., 0] = keep[..., -1] = True
+    if y.shape[-1] > 2:
+        d = np.sign(np.diff(y, axis=-1))
+        keep[..., 1:-1] = d[..., :-1] != d[..., 1:]   # not strictly monotone and not flat on both sides
+    return keep
+
+
+def significant(y: np.ndarray, keep: np.ndarray, tolerance: float, w: int = 3) -> np.ndarray:
+    """Of the turning points ``keep``, those that stand out by more than ``tolerance`` within +-w frames along the
+    last axis (smaller wiggles are left to the error pass: dropping a key can never make the clamped curve
+    overshoot)."""
+    n = y.shape[-1]
+    pad = np.pad(y, [(0, 0)] * (y.ndim - 1) + [(w, w)], mode="edge")
+    # running min/max over the w+1 frames ending (left) or starting (right) at each frame
+    lo_l, hi_l = pad[..., :n].copy(), pad[..., :n].copy()
+    lo_r, hi_r = pad[..., 2 * w:].copy(), pad[..., 2 * w:].copy()
+    for k in range(1, w + 1):
+        a, b = pad[..., k:k + n], pad[..., 2 * w - k:2 * w - k + n]
+        np.minimum(lo_l, a, out=lo_l)
+        np.maximum(hi_l, a, out=hi_l)
+        np.minimum(lo_r, b, out=lo_r)
+        np.maximum(hi_r, b, out=hi_r)
+    prom_max = np.minimum(y - lo_l, y - lo_r)
+    prom_min = np.minimum(hi_l - y, hi_r - y)
+    out = keep & (np.maximum(prom_max, prom_min) > tolerance)
+    out[..., 0] = out[..., -1] = True
+    return out
+
+
+def _tangents(x: np.ndarray, y: np.ndarray, first: np.ndarray | None = None, last: np.ndarray | None = None):
     """Blender's auto-clamped handles with F-curve auto smoothing 'NONE': (slope, left x-length, right x-length)
-    per key. Slope = mean of the two secants; flat at extrema and at the first/last key (constant extrapolation);
-    a handle may not pass the neighbouring key's value, and if one is clamped the other is aligned to it."""
+    per key. Slope = mean of the two secants; flat at extrema and at a curve's first/last key (constant
+    extrapolation); a handle may not pass the neighbouring key's value, and if one is clamped the other is aligned
+    to it. ``first``/``last`` mark the end keys of each curve when several curves are laid end to end (default:
+    one curve)."""
     n = len(x)
-    m, hl, hr = np.zeros(n), np.zeros(n), np.zeros(n)
-    if n < 2:
-        return m, hl, hr
-    h = np.diff(x)
-    hl[1:] = h
-    hr[:-1] = h
-    hl[0], hr[-1] = h[0], h[-1]                     # an end key mirrors its one neighbour
-    hl, hr = np.minimum(hl, RATIO * hr) / HANDLE, np.minimum(hr, RATIO * hl) / HANDLE
-    if n < 3:
-        return m, hl, hr
-    dy = np.diff(y)
-    ml, mr = dy[:-1] / h[:-1], dy[1:] / h[1:]
-    t = 0.5 * (ml + mr)
+    if first is None:
+        first, last = np.zeros(n, bool), np.zeros(n, bool)
+        first[0] = last[-1] = True
+    end = first | last
+    dx, dy = np.diff(x), np.diff(y)
+    hl0, hr0 = np.empty(n), np.empty(n)
+    hl0[0], hl0[1:], hr0[:-1], hr0[-1] = 1.0, dx, dx, 1.0
+    hl0, hr0 = np.where(first, hr0, hl0), np.where(last, hl0, hr0)  # an end key mirrors its one neighbour
+    dl, dr = np.empty(n), np.empty(n)
+    dl[0], dl[1:], dr[:-1], dr[-1] = 0.0, dy, dy, 0.0
+    inner = ~end
+    dl *= inner
+    dr *= inner
+    hl, hr = np.minimum(hl0, RATIO * hr0) / HANDLE, np.minimum(hr0, RATIO * hl0) / HANDLE
+    t = 0.5 * (dl / hl0 + dr / hr0)
     # limits: the left handle stays above/below the previous key, the right one the next key
-    lim = np.minimum(np.abs(dy[:-1]) / hl[1:-1], np.abs(dy[1:]) / hr[1:-1])
-    t = np.sign(t) * np.minimum(np.abs(t), lim)
-    t[(dy[:-1] * dy[1:]) <= 0] = 0.0                # extremum (or a flat side): horizontal handles
-    m[1:-1] = t
-    return m, hl, hr
+    lim = np.minimum(np.abs(dl) / hl, np.abs(dr) / hr)
+    t = np.copysign(np.minimum(np.abs(t), lim), t)
+    t *= (dl * dr) > 0                                  # extremum, a flat side or an end key: horizontal handles
+    return t, hl, hr
 
 
-def _interp(kx, ky, tan, k, x, mode):
-    x0, x1, y0, y1 = kx[k], kx[k + 1], ky[k], ky[k + 1]
-    h = x1 - x0
-    u = np.clip((x - x0) / h, 0.0, 1.0)
-    if mode == "linear":
-        return y0 + (y1 - y0) * u
+def _coefs(x, y, tan, t) -> np.ndarray:
+    """Per key interval t (a row each): x0, h, y0, y1 - y0, then the Bézier in power form, x(u) = x0 + h (A u +
+    B u^2 + C u^3) and y(u) = y0 + Y1 u + Y2 u^2 + Y3 u^3 (handle x-lengths a, b inside the interval, slopes m0,
+    m1 at its ends), and 1 where the curve is not constant."""
     m, hl, hr = tan
-    a, b = hr[k], hl[k + 1]                          # handle x-lengths inside the interval
-    ya, yb = y0 + m[k] * a, y1 - m[k + 1] * b        # handle heights
-    # cubic Bezier in x as well as y: solve x(u) = x (monotone; Newton from the linear guess converges fast)
+    x0, y0, y1, m0, m1 = x[t], y[t], y[t + 1], m[t], m[t + 1]
+    h = x[t + 1] - x0
+    a, b = hr[t], hl[t + 1]
     ca, cb = a / h, 1.0 - b / h
+    ya, yb = y0 + m0 * a, y1 - m1 * b                 # handle heights
+    dy = y1 - y0
+    live = (dy != 0) | (m0 != 0) | (m1 != 0)
+    return np.stack([x0, h, y0, dy, 3 * ca, 3 * cb - 6 * ca, 1 + 3 * ca - 3 * cb,
+                     3 * (ya - y0), 3 * (y0 - 2 * ya + yb), dy + 3 * (ya - yb), live])
+
+
+def _interp(coef, g, xs, mode):
+    """The curve of key interval ``g`` (column of ``coef``) at x = ``xs``, and the per-sample coefficients."""
+    x0, h, y0, dy, A, B, C, Y1, Y2, Y3, live = np.take(coef, g, axis=1)
+    r = (xs - x0) / h
+    u = np.minimum(np.maximum(r, 0.0), 1.0)
+    if mode == "linear":
+        return y0 + dy * u, live
+    # cubic Bezier in x as well as y: solve x(u) = x (monotone; Newton from the linear guess converges fast)
+    A2, C3 = B + B, C + C + C
     for _ in range(3):  # error < 2e-6 after 3 steps (x(u) is nearly linear: the handles are ~0.39 of the interval)
-        v = 1.0 - u
-        xu = 3 * v * v * u * ca + 3 * v * u * u * cb + u * u * u
-        dxu = 3 * v * v * ca + 6 * v * u * (cb - ca) + 3 * u * u * (1.0 - cb)
-        u = np.clip(u - (xu - (x - x0) / h) / np.maximum(dxu, 1e-9), 0.0, 1.0)
-    v = 1.0 - u
-    return v * v * v * y0 + 3 * v * v * u * ya + 3 * v * u * u * yb + u * u * u * y1
+        xu = ((C * u + B) * u + A) * u
+        dxu = (C3 * u + A2) * u + A
+        u -= (xu - r) / np.maximum(dxu, 1e-9)
+        np.maximum(u, 0.0, out=u)
+        np.minimum(u, 1.0, out=u)
+    return ((Y3 * u + Y2) * u + Y1) * u + y0, (y0 + dy * np.minimum(np.maximum(r, 0.0), 1.0)), live
 
 
 def evaluate(kx: np.ndarray, ky: np.ndarray, x: np.ndarray, mode: str = "bezier") -> np.ndarray:
@@ -90,74 +133,132 @@ def evaluate(kx: np.ndarray, ky: np.ndarray, x: np.ndarray, mode: str = "bezier"
     if len(kx) == 1:
         return np.full_like(x, ky[0])
     k = np.clip(np.searchsorted(kx, x, side="right") - 1, 0, len(kx) - 2)
-    return _interp(kx, ky, _tangents(kx, ky) if mode != "linear" else None, k, x, mode)
+    return _interp(_coefs(kx, ky, _tangents(kx, ky), np.arange(len(kx) - 1)), k, x, mode)[0]
 
 
-def significant(y: np.ndarray, keep: np.ndarray, tolerance: float, w: int = 3) -> np.ndarray:
-    """Of the turning points ``keep``, those that stand out by more than ``tolerance`` within +-w frames
-    (smaller wiggles are left to the error pass: dropping a key can never make the clamped curve overshoot)."""
-    pad = np.pad(y, w, mode="edge")
-    win = np.lib.stride_tricks.sliding_window_view(pad, 2 * w + 1)
-    left, right = win[:, :w + 1], win[:, w:]
-    prom_max = np.minimum(y - left.min(axis=1), y - right.min(axis=1))
-    prom_min = np.minimum(left.max(axis=1) - y, right.max(axis=1) - y)
-    out = keep & (np.maximum(prom_max, prom_min) > tolerance)
-    out[0] = out[-1] = True
-    return out
+class _Curves:
+    """C curves of n samples laid end to end in one flat series: y, x (frame within its curve), tolerance."""
+
+    def __init__(self, y: np.ndarray, tol: np.ndarray):
+        c, n = y.shape
+        self.y, self.tol = y.ravel(), tol.ravel()
+        self.x = np.tile(np.arange(n, dtype=float), c)
+        self.xyt = np.stack([self.x, self.y, self.tol])
+        self.last = np.zeros(c * n, dtype=bool)         # last sample of each curve
+        self.last[n - 1::n] = True
+
+    def samples(self, idx, t):
+        """The samples strictly inside key intervals ``t`` (sorted, unique; the span from one curve's last key
+        to the next curve's first is no interval) and, for each, its position in ``t``."""
+        t = t[~self.last[idx[t]]]
+        lo = idx[t] + 1
+        cnt = idx[t + 1] - lo
+        tot = int(cnt.sum())
+        g = np.repeat(np.arange(len(t)), cnt)
+        sub = np.arange(tot) - np.repeat(np.cumsum(cnt) - cnt - lo, cnt)
+        return t, sub, g
+
+    def tangents(self, idx):
+        kx = self.x[idx]
+        first = kx == 0
+        return _tangents(kx, self.y[idx], first, self.last[idx])
+
+    def errors(self, idx, tan, t, sub, g):
+        """Error of the key curves at samples ``sub`` (in intervals t[g]): the linear error, and where that is
+        within tolerance also the Bézier error (a sample already off on the line needs a key anyway); and the
+        tolerance there."""
+        xs, ys, ts = np.take(self.xyt, sub, axis=1)
+        bez, lin, live = _interp(_coefs(self.x[idx], self.y[idx], tan, t), g, xs, "bezier")
+        err = np.abs(lin - ys)
+        # the Bézier only where the line is within tolerance, and not on constant intervals
+        use = (err <= ts) & (live != 0)
+        return np.where(use, np.maximum(err, np.abs(bez - ys)), err), ts
 
 
-def _errors(y, keep, x, tol, sub=None):
-    """Error of the key curve at samples ``sub`` (all if None): the linear error, and where that is within
-    ``tol`` also the Bézier error (a sample already off on the line needs a key anyway); plus the key interval of
-    every sample."""
-    idx = np.flatnonzero(keep)
-    k = np.minimum(np.cumsum(keep) - 1, len(idx) - 2)          # key interval of every sample
-    kx, ky = x[idx], y[idx]
-    ks, xs, ys, ts = (k, x, y, tol) if sub is None else (k[sub], x[sub], y[sub], tol[sub])
-    err = np.abs(_interp(kx, ky, None, ks, xs, "linear") - ys)
-    tan = _tangents(kx, ky)
-    # only where the line is within tolerance, and not on flat intervals with flat handles (the curve is constant)
-    flat = (ky[:-1] == ky[1:]) & (tan[0][:-1] == 0) & (tan[0][1:] == 0)
-    more = np.flatnonzero((err <= ts) & ~flat[ks])
-    if len(more):
-        bez = _interp(kx, ky, tan, ks[more], xs[more], "bezier")
-        err[more] = np.maximum(err[more], np.abs(bez - ys[more]))
-    return err, k
+def _changed(tan, tan_old, is_new):
+    """Key intervals whose curve changed when the keys ``is_new`` were inserted: those next to a new key, and
+    those whose end handles moved (a new neighbour changes a key's slope and handle lengths)."""
+    moved_l, moved_r = is_new.copy(), is_new.copy()
+    old = ~is_new
+    m, hl, hr = (a[old] for a in tan)
+    same_m = m == tan_old[0]
+    moved_l[old] = ~(same_m & (hl == tan_old[1]))      # what the interval to the left of a key uses
+    moved_r[old] = ~(same_m & (hr == tan_old[2]))      # ... and the interval to its right
+    return np.flatnonzero(moved_r[:-1] | moved_l[1:])
 
 
-def simplify(y: np.ndarray, mandatory: np.ndarray, tolerance: float) -> np.ndarray:
-    """Indices of the kept samples of the 1-D series ``y`` (already rounded)."""
-    if len(y) < 3:
-        return np.arange(len(y))
+def simplify_all(y: np.ndarray, mandatory: np.ndarray, tolerance: float) -> np.ndarray:
+    """Boolean keep-mask (C, n) for C per-frame series ``y`` (already rounded), each simplified on its own."""
+    c, n = y.shape
+    if n < 3:
+        return np.ones((c, n), dtype=bool)
     keep = significant(y, turning_points(y), tolerance)
+    # a mandatory frame must come out exact: unless it lies inside a flat run it will need a key of its own, so
+    # it gets one now (fewer rounds, and the greedy pass then places fewer keys around it)
+    inside = np.zeros_like(keep)
+    inside[:, 1:-1] = (y[:, 1:-1] == y[:, :-2]) & (y[:, 1:-1] == y[:, 2:])
+    keep |= mandatory & ~inside
+    keep = keep.ravel()
     tol = np.where(mandatory, EXACT, tolerance)  # constraint frames must come out exact
-    x = np.arange(len(y), dtype=float)
-    err, k = _errors(y, keep, x, tol)
+    cv = _Curves(y, tol)
+    idx = np.flatnonzero(keep)
+    tan = cv.tangents(idx)
+    t, sub, g = cv.samples(idx, np.arange(len(idx) - 1))
+    err, ts = cv.errors(idx, tan, t, sub, g)
     for _ in range(MAX_ROUNDS):
-        excess = err - tol
+        # only samples just re-evaluated can be off: the others' intervals did not change
+        excess = err - ts
         bad = excess > 0
         if not bad.any():
             break
         # one new key per offending interval: the frame most beyond its tolerance (ties: all of them)
-        starts = np.flatnonzero(keep)[:-1]
-        worst = np.maximum.reduceat(excess, starts)
-        new = bad & (excess >= worst[k])
-        keep |= new
-        # a new key changes its own intervals and, through the Bézier tangents, one more on each side: recompute
-        # the error only there
-        k = np.minimum(np.cumsum(keep) - 1, int(keep.sum()) - 2)
-        touched = np.zeros(int(keep.sum()) + 2, dtype=bool)
-        kn = k[new]
-        for d in (-2, -1, 0, 1):
-            touched[np.clip(kn + d, 0, len(touched) - 1)] = True
-        sub = np.flatnonzero(touched[k])
-        err[sub] = _errors(y, keep, x, tol, sub)[0]
+        step = np.empty(len(g), dtype=bool)
+        step[0], step[1:] = True, g[1:] != g[:-1]
+        worst = np.maximum.reduceat(excess, np.flatnonzero(step))
+        new = sub[bad & (excess >= worst[np.cumsum(step) - 1])]
+        pos = np.searchsorted(idx, new) + np.arange(len(new))
+        idx = np.insert(idx, pos - np.arange(len(new)), new)
+        is_new = np.zeros(len(idx), dtype=bool)
+        is_new[pos] = True
+        # recompute the error only on the intervals the new keys changed (their own two, and through the Bézier
+        # handles at most one more on each side)
+        tan, tan_old = cv.tangents(idx), tan
+        t, sub, g = cv.samples(idx, _changed(tan, tan_old, is_new))
+        err, ts = cv.errors(idx, tan, t, sub, g)
     else:  # did not converge: keep every offending frame (always exact there)
-        keep |= _errors(y, keep, x, tol)[0] > tol
-    return np.flatnonzero(keep)
+        idx = np.union1d(idx, sub[err > ts])
+    keep = np.zeros(c * n, dtype=bool)
+    keep[idx] = True
+    return keep.reshape(c, n)
+
+
+def simplify(y: np.ndarray, mandatory: np.ndarray, tolerance: float) -> np.ndarray:
+    """Indices of the kept samples of the 1-D series ``y`` (already rounded)."""
+    return np.flatnonzero(simplify_all(np.asarray(y, float)[None], np.asarray(mandatory)[None], tolerance)[0])
+
+
+def all_channel_keys(frames: np.ndarray, values: np.ndarray, mandatory: np.ndarray,
+                     tolerance: float) -> list[list[list[float]]]:
+    """Keys of every channel of ``values`` (n_frames, C): per channel a list of [frame, value] pairs."""
+    y = np.round(np.asarray(values, float).T, DECIMALS)           # (C, n)
+    mand = np.asarray(mandatory, bool).T
+    c, n = y.shape
+    out: list = [None] * c
+    const = (y == y[:, :1]).all(axis=1) if n else np.ones(c, bool)
+    fr = np.asarray(frames, float)
+    for j in np.flatnonzero(const).tolist():       # flat channel: its two end keys (one for a 1-frame clip)
+        ends = [0, n - 1] if n > 1 else [0]
+        out[j] = [[float(fr[i]), float(y[j, 0])] for i in ends] if n else []
+    live = np.flatnonzero(~const)
+    per = max(1, BLOCK // n)          # channels simplified together: few numpy calls, arrays that stay in cache
+    for a in range(0, len(live), per):
+        block = live[a:a + per]
+        keep = simplify_all(y[block], mand[block], tolerance)
+        for j, row, kp in zip(block.tolist(), y[block], keep):
+            out[j] = np.stack([fr[kp], row[kp]], axis=1).tolist()
+    return out
 
 
 def channel_keys(frames: np.ndarray, values: np.ndarray, mandatory: np.ndarray, tolerance: float) -> list[list[float]]:
-    y = np.round(values, DECIMALS)
-    idx = simplify(y, mandatory, tolerance)
-    return np.stack([frames[idx].astype(float), y[idx]], axis=1).tolist()
+    """Keys of one channel (1-D ``values``)."""
+    return all_channel_keys(frames, np.asarray(values)[:, None], np.asarray(mandatory)[:, None], tolerance)[0]

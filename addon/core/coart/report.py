@@ -202,6 +202,20 @@ def report(animation: dict, analysis: dict | None = None) -> dict:
     }
 
 
+def closure_timing(rep: dict) -> str:
+    """The measured closure lead in words. Closures sit on the frames of their sound while the other shapes lead
+    it, so the lips may close a little before or after the p/b/m sound starts (the JSON keeps the signed number:
+    positive = before)."""
+    v = rep["closure_lead_ms_measured"]
+    if v is None:
+        return "n/a (no p/b/m in the text)"
+    ms = round(abs(v))
+    when = "as the p/b/m sound starts" if ms == 0 else \
+        f"{ms:.0f} ms {'before' if v > 0 else 'after'} the p/b/m sound starts"
+    return (f"lips close {when}, on average (the closure is on its sound frames; "
+            f"shapes lead by {rep['lead_ms_setting']:.0f} ms)")
+
+
 def format_report(rep: dict) -> str:
     pct = lambda r: "n/a (none in the text)" if r is None else f"{100 * r:.0f} %"  # noqa: E731
     lines = [
@@ -219,9 +233,8 @@ def format_report(rep: dict) -> str:
         f"  designed short contacts:    {rep['designed_contacts']} (closures, lip-teeth contacts and vowel openings "
         "the timing leaves shorter than the minimum hold)",
         f"  largest change per frame:   {rep['largest_change']:.2f} ({rep['largest_change_at']})",
-        f"  mouth leads the sound by:   {rep['lead_ms_setting']:.0f} ms (setting); lips close "
-        + ("n/a" if rep["closure_lead_ms_measured"] is None else f"{rep['closure_lead_ms_measured']:.0f} ms")
-        + " before p/b/m on average",
+        f"  mouth leads the sound by:   {rep['lead_ms_setting']:.0f} ms (setting)",
+        f"  lip closure timing:         {closure_timing(rep)}",
         f"  pauses:                     {rep['long_pauses_at_rest']}/{rep['long_pauses']} long ones at rest, "
         f"{rep['short_pauses_held']}/{rep['short_pauses']} short ones held",
     ]
