@@ -1,5 +1,6 @@
 """Issue 3 item 4: the guarantees, through the ANIMATION JSON, across frame rates, on the paper's sentences and on
 random phoneme strings."""
+import os
 from pathlib import Path
 
 import numpy as np
@@ -12,6 +13,8 @@ from addon.core.analyze import analyze
 from addon.core.coart import animate, report
 from addon.core.coart.report import sample
 from addon.core.coart.synth import analysis_from_phonemes
+
+EXAMPLES = int(os.environ.get("LAFAL_HYPOTHESIS_EXAMPLES", 60))  # raise it for a longer search
 
 FPS = (23.976, 24.0, 25.0, 30.0, 60.0)
 SENTENCES = [s for s in Path("/work/shared/data/table5_sentences.txt").read_text().splitlines() if s.strip()] \
@@ -71,7 +74,7 @@ SYMS = [s for s in phonemes.inventory() if s != "sil"]
 items = st.lists(st.tuples(st.sampled_from(SYMS + ["sil"]), st.floats(0.015, 0.45)), min_size=1, max_size=25)
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(items=items, fps=st.sampled_from(FPS), intensity=st.sampled_from([0.3, 1.0, 1.4]),
        style=st.sampled_from(["natural", "clear"]), lead=st.floats(0.0, 0.12))
 def test_random_strings(items, fps, intensity, style, lead):
@@ -106,7 +109,7 @@ def test_lead_moves_the_mouth_earlier(fps):
 speech = st.lists(st.tuples(st.sampled_from(SYMS + ["sil"]), st.floats(0.05, 0.25)), min_size=1, max_size=25)
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(items=speech, fps=st.sampled_from(FPS), style=st.sampled_from(["natural", "clear"]))
 def test_random_speech_min_hold(items, fps, style):
     if all(s == "sil" for s, _ in items):

@@ -153,6 +153,12 @@ def apply(values, cls_w, frames, start_frame, fps, timed, plan, controls, scaled
         _pull(values, idx, T, rule_list)
     if keep is not None:                # nor fill away a vowel's own frames between them
         values[keep[0]] = keep[1]
+    # Re-imposing a closure can leave a one-frame dip or peak right beside it (AU23 0.44 at the closure, 0.12, then
+    # the vowel's 0.23): filter once more, closing first so the fixed frames count as they are, and change only the
+    # frames no constraint fixed.
+    if w > 1:
+        settled = hold.opening(hold.closing(values, w), w)
+        np.copyto(values, settled, where=~mandatory & ~rest[:, None])
     np.clip(values, 0.0, controls.intensity, out=values)
     return mandatory, hits
 
