@@ -12,6 +12,7 @@ from . import durations
 from .errors import LafalInputError
 from .evowel import ELexicon, default_lexicon
 from .g2p import phonemize_part
+from .gcpause import no_gc
 from .normalize import normalize
 from .phonemes import inventory
 from .syllables import syllabify
@@ -38,6 +39,11 @@ def _word_structure(word: str, lex: ELexicon) -> tuple[str, list[tuple[str, str,
 
 def analyze(text: str, rate: float = 1.0, lexicon: ELexicon | None = None) -> dict:
     """The ANALYSIS JSON dict for one text (text-only timing)."""
+    with no_gc():
+        return _analyze(text, rate, lexicon)
+
+
+def _analyze(text: str, rate: float, lexicon: ELexicon | None) -> dict:
     if not isinstance(text, str):
         raise LafalInputError("The text must be a string.")
     rate = durations.check_rate(rate)

@@ -10,12 +10,12 @@ Passes, each a module with a testable function, in the spirit of Rhubarb's anima
 from __future__ import annotations
 
 import functools
-import gc
 import math
 
 import numpy as np
 
 from ..errors import LafalInputError
+from ..gcpause import no_gc
 from . import constraints, dominance, keys, segments, targets, timings
 from .controls import Controls, check_fps, make_controls
 from .report import format_report, report
@@ -66,13 +66,8 @@ def animate(analysis: dict, fps: float = 24.0, start_frame: int = 1, **controls)
     fps = check_fps(fps)
     start_frame = _check_start(start_frame)
     c = make_controls(**controls)
-    enabled = gc.isenabled()
-    gc.disable()  # building ~10^6 small lists for an hour of dialogue: the cyclic GC only costs time here
-    try:
+    with no_gc():  # building ~10^6 small lists for an hour of dialogue (see core/gcpause.py)
         return _animate(analysis, fps, start_frame, c)
-    finally:
-        if enabled:
-            gc.enable()
 
 
 def _animate(analysis: dict, fps: float, start_frame: int, c: Controls) -> dict:
