@@ -1,15 +1,16 @@
-"""Are the per-word confidence and the mismatch warnings trustworthy? Per-word ROC of the old and new scores.
+"""Are the per-word confidence and the mismatch warnings trustworthy? Old and new scores, tuning vs reporting half.
 
 Correct recordings: the Table-5 sentences spoken by guide-voice variants (male/female, rate 0.8-1.3, pitch 30-70)
 and degraded copies (white noise at 20 and 10 dB SNR, reverb = convolution with a decaying noise tail, 8 kHz
 telephone band, a DC offset, 26 dB quieter). Mismatched: the audio of another sentence, one word substituted in
 the text, a word missing from the audio, an extra word in the audio. Every case is aligned once with the
-default (female) reference voice; the old score (a word's path distance over its distance to the nearest
-reference frames, as shipped before) and the new one (confidence.py) are computed from the same alignment.
+default (female) reference voice; all scores are computed from the same alignment.
 
-Prints, per score: the false-warning rate (correct words flagged, on correct audio), the detection rates (wrong
-words flagged per kind; "sentence" = share of wrong-sentence cases with a region warning over most of it),
-a small ROC table over thresholds, and the number of region warnings the new code writes.
+The conditions are split into a tuning half and a reporting half (half()); confidence.py's constants were
+chosen on the tuning half only. Prints, per score (first: match ratio; previous: word + region score; new:
+per-phoneme and per-recording baselines, confidence.py) and half: the false-warning rate (correct words flagged,
+on correct audio) and the detection rates (wrong words flagged per kind); a small sweep of the new threshold,
+false warnings by condition, and the number of region warnings the new code writes.
 
 Run: python benchmarks/bench_align_confidence.py [--quick]
 """
@@ -105,22 +106,35 @@ def make_cases(tmp: str, quick: bool = False):
     return cases
 
 
+def half(kind: str, tag: str) -> str:
+    """Tuning or reporting half of the conditions: clean variants alternate (male 0.8/30, male 1.0/45,
+    female 0.8/70 tune); each degradation is in both halves, on a different voice (noise20, reverb, dc on
+    male 0.8/30 tune, the others on male 1.3/70). Mismatch cases follow their voice variant."""
+    voice = tag.split("+")[0]
+    v = [f"{a}:{r}:{p}" for a, r, p in VARIANTS].index(voice)
+    if "+" in tag:
+        return "tune" if (v == 0) == (tag.split("+")[1] in ("noise20", "reverb", "dc")) else "report"
+    return "tune" if v % 2 == 0 else "report"
+
+
 def run_cases(cases):
     rows = []
     for kind, tag, wav, text, wrong in cases:
         out, det = _align_mod.align_detail(wav, text)
-        new = confidence.word_scores(det)
-        old = confidence.legacy_scores(det)
+        scores = (confidence.legacy_scores(det), confidence.previous_scores(det), confidence.word_scores(det))
         n_reg = sum(1 for w in out["warnings"] if " s: " in w)
-        rows.append((kind, tag, np.array(old), np.array(new), wrong, n_reg, out["warnings"]))
+        rows.append((kind, tag, *map(np.array, scores), wrong, n_reg, out["warnings"], half(kind, tag)))
     return rows
+
+
+KINDS = ("sentence", "substituted", "missing", "extra")
 
 
 def rates(rows, idx: int, thr: float):
     """False-warning rate on correct audio, detection per mismatch kind, at a 'score > thr' warning rule."""
     fa = np.concatenate([r[idx] > thr for r in rows if r[0] == "correct"])
     det = {}
-    for kind in ("sentence", "substituted", "missing", "extra"):
+    for kind in KINDS:
         hits = []
         for r in rows:
             if r[0] != kind:
@@ -129,9 +143,9 @@ def rates(rows, idx: int, thr: float):
             if kind == "sentence":
                 hits += list(flagged)
             elif kind == "extra":                       # either neighbour of the inserted audio
-                hits.append(bool(flagged[sorted(r[4])].any()))
+                hits.append(bool(flagged[sorted(r[5])].any()))
             else:
-                hits += [bool(flagged[j]) for j in r[4]]
+                hits += [bool(flagged[j]) for j in r[5]]
         det[kind] = float(np.mean(hits)) if hits else float("nan")
     return float(fa.mean()), det
 
@@ -145,37 +159,41 @@ def main() -> int:
     rows = run_cases(cases)
     n_ok = sum(len(r[2]) for r in rows if r[0] == "correct")
     print(f"{len(rows)} alignments; {n_ok} words in correct recordings "
-          f"({sum(1 for r in rows if r[0] == 'correct')} recordings, {len(DEGRADE)} degradations of 2 variants)")
-    ops = {"old": (2, confidence.LEGACY_THRESHOLD, np.linspace(1.2, 1.8, 7)),
-           "new": (3, confidence.THRESHOLD, confidence.THRESHOLD + np.linspace(-0.3, 0.3, 7))}
+          f"({sum(1 for r in rows if r[0] == 'correct')} recordings, {len(DEGRADE)} degradations of 2 variants); "
+          f"constants were chosen on the tuning half only")
+    ops = {"first": (2, confidence.LEGACY_THRESHOLD), "previous": (3, confidence.PREVIOUS_THRESHOLD),
+           "new": (4, confidence.THRESHOLD)}
     res = {}
-    for name, (idx, thr, sweep) in ops.items():
-        fa, det = rates(rows, idx, thr)
-        res[name] = (fa, det)
-        print(f"\n{name} score, shipped threshold {thr:.2f}: false warnings {100 * fa:.1f} % of correct words; "
-              + ", ".join(f"{k} {100 * v:.0f} %" for k, v in det.items()))
-        print("  threshold  false%  " + "  ".join(f"{k[:5]:>6}" for k in det))
-        for t in sweep:
-            f2, d2 = rates(rows, idx, t)
-            print(f"  {t:9.2f}  {100 * f2:5.1f}   " + "  ".join(f"{100 * v:6.0f}" for v in d2.values()))
-    # by condition (new score)
-    print("\nnew score, false warnings by condition:")
+    print("\nscore     half     false%  " + "  ".join(f"{k[:5]:>6}" for k in KINDS) + "   (detected %)")
+    for name, (idx, thr) in ops.items():
+        for h in ("tune", "report"):
+            fa, det = rates([r for r in rows if r[8] == h], idx, thr)
+            res[name, h] = (fa, det)
+            print(f"{name:<9} {h:<7} {100 * fa:6.2f}   " + "  ".join(f"{100 * v:6.0f}" for v in det.values()))
+    print("\nnew score, threshold moved (all conditions): shift  false%  " + "  ".join(f"{k[:5]:>6}" for k in KINDS))
+    for t in np.linspace(-0.06, 0.06, 5):
+        f2, d2 = rates(rows, 4, confidence.THRESHOLD + t)
+        print(f"  {t:+.2f}  {100 * f2:5.2f}   " + "  ".join(f"{100 * v:6.0f}" for v in d2.values()))
+    print("\nfalse warnings by condition (previous -> new):")
     for tag in sorted({r[1] for r in rows if r[0] == "correct"}, key=lambda t: ("+" in t, t)):
-        fl = np.concatenate([r[3] > confidence.THRESHOLD for r in rows if r[0] == "correct" and r[1] == tag])
-        print(f"  {tag:<22} {100 * fl.mean():5.1f} %")
+        sel = [r for r in rows if r[0] == "correct" and r[1] == tag]
+        old = np.concatenate([r[3] > confidence.PREVIOUS_THRESHOLD for r in sel]).mean()
+        new = np.concatenate([r[4] > confidence.THRESHOLD for r in sel]).mean()
+        print(f"  {tag:<22} {sel[0][8]:<7} {100 * old:5.1f} % -> {100 * new:5.1f} %")
     sent = [r for r in rows if r[0] == "sentence"]
-    whole = np.mean([np.mean(r[3] > confidence.THRESHOLD) >= 0.5 for r in sent])
-    whole_old = np.mean([np.mean(r[2] > confidence.LEGACY_THRESHOLD) >= 0.5 for r in sent])
-    rec_warn = [r[5] for r in rows if r[0] == "correct"]
-    print(f"\nwrong sentence flagged over at least half its words: old {100 * whole_old:.0f} %, "
+    whole = np.mean([np.mean(r[4] > confidence.THRESHOLD) >= 0.5 for r in sent])
+    whole_old = np.mean([np.mean(r[3] > confidence.PREVIOUS_THRESHOLD) >= 0.5 for r in sent])
+    rec_warn = [r[6] for r in rows if r[0] == "correct"]
+    print(f"\nwrong sentence flagged over at least half its words: previous {100 * whole_old:.0f} %, "
           f"new {100 * whole:.0f} % (target > 80 %)")
     print(f"region warnings written: correct recordings {sum(rec_warn)} in {len(rec_warn)} "
           f"({100 * np.mean(np.array(rec_warn) > 0):.1f} % of recordings); wrong sentences "
-          f"{np.mean([r[5] for r in sent]):.1f} per case")
-    print(f"ratio false-warning rate new/old {res['new'][0] / max(res['old'][0], 1e-9):.2f}; "
-          f"sentence detection new/old {res['new'][1]['sentence'] / max(res['old'][1]['sentence'], 1e-9):.2f}")
+          f"{np.mean([r[6] for r in sent]):.1f} per case")
+    fr, fp = res["new", "report"][0], res["previous", "report"][0]
+    print(f"reporting half: false-warning rate new/previous {fr / max(fp, 1e-9):.2f}; sentence detection "
+          f"new/previous {res['new', 'report'][1]['sentence'] / max(res['previous', 'report'][1]['sentence'], 1e-9):.2f}")
     ex = [r for r in rows if r[0] == "substituted"][0]
-    print(f"example (substituted word): {ex[6][:2]}")
+    print(f"example (substituted word): {ex[7][:2]}")
     return 0
 
 

@@ -129,3 +129,32 @@ def test_correct_sentence_in_another_voice_does_not_warn(tmp_path, voice, rate, 
         got = audio.align(wav, text)
         assert got["warnings"] == [], got["warnings"]
         assert min(w["confidence"] for w in got["words"]) >= 0.5
+
+
+def test_correct_recording_male_rate_1_1_does_not_warn(tmp_path):
+    # this voice matches some words ("pergi berkemah ke gunung") consistently worse than the guide voice; the
+    # per-phoneme and per-recording baselines must not take that for a mismatch
+    text = " ".join(["Liburan ini keluargaku pergi berkemah ke gunung.", "Ayah membaca koran setiap pagi.",
+                     "Seragam sekolahnya belum kering dari kemarin dijemur."] * 2)
+    wav = tmp_path / "m.wav"
+    audio.speak(text, wav, voice="male", rate=1.1, pitch=40)
+    got = audio.align(wav, text)
+    # espeak-ng's samples vary a little from call to call (its synthesis state carries over), so one word of the
+    # 38 may graze the line (the benchmark's false-warning rate is ~1 %); no region, and no second word, may
+    assert len(got["warnings"]) <= 1 and all(w.startswith("Word ") for w in got["warnings"]), got["warnings"]
+    assert min(w["confidence"] for w in got["words"]) >= 0.45
+
+
+def test_wrong_word_inside_a_long_male_recording_stands_out(tmp_path):
+    # espeak-ng's output varies a little from call to call (a few samples), so this single substituted word sits
+    # near the warning line; what must always hold is that it is the least confident word, clearly below the rest
+    # (the region warnings of whole wrong sentences are tested above).
+    spoken = " ".join(["Liburan ini keluargaku pergi berkemah ke gunung.", "Ayah membaca koran setiap pagi."] * 3)
+    text = spoken.replace("koran", "nelayan", 1)
+    wav = tmp_path / "m.wav"
+    audio.speak(spoken, wav, voice="male", rate=1.1, pitch=40)
+    got = audio.align(wav, text)
+    conf = [w["confidence"] for w in got["words"]]
+    k = [w["text"] for w in got["words"]].index("nelayan")
+    assert conf.index(min(conf)) == k
+    assert conf[k] < 0.6 < float(np.median(conf)), conf
