@@ -42,7 +42,7 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--render", default="", help="render the lines to this .mp4 (H.264 + AAC)")
     ap.add_argument("--engine", default="workbench", help="workbench (default, CPU), eevee or cycles")
     ap.add_argument("--resolution", default="640x640", help="WxH or one number for a square (default 640x640)")
-    ap.add_argument("--fps", type=float, default=0, help="scene frame rate (default: keep the file's)")
+    ap.add_argument("--fps", type=float, default=None, help="scene frame rate (default: keep the file's)")
     ap.add_argument("--start-frame", type=int, default=1)
     ap.add_argument("--guide-voice", action="store_true", help="speak lines that have no recording")
     ap.add_argument("--voice", default="female", choices=("female", "male"))
@@ -116,19 +116,27 @@ def find_target(name: str):
     raise BadInput("The file has no mesh with shape keys; pass --blend with a face or --target.")
 
 
-def preset_rows(preset: str, key_names) -> list:
+def preset_rows(preset: str, key_names, target: str = "the target") -> list:
     if preset.lower().endswith(".tsv"):
         if not os.path.isfile(preset):
             raise BadInput(f"The rig preset file {preset} does not exist.")
-        return mapping.apply_preset(mapping.load_user_preset(preset), key_names)
-    return mapping.automap(key_names, preset)
+        rows = mapping.apply_preset(mapping.load_user_preset(preset), key_names)
+    else:
+        rows = mapping.automap(key_names, preset)
+    if not rows:
+        raise BadInput(f"The rig preset {preset!r} matches none of the shape keys of {target}; try --preset auto "
+                       "(FACS names and ARKit aliases) or a preset file of your own.")
+    return rows
 
 
 def open_input(blend: str) -> None:
     if blend:
         if not os.path.isfile(blend):
             raise BadInput(f"The input file {blend} does not exist.")
-        bpy.ops.wm.open_mainfile(filepath=os.path.abspath(blend))
+        try:
+            bpy.ops.wm.open_mainfile(filepath=os.path.abspath(blend))
+        except RuntimeError:
+            raise BadInput(f"The input file {blend} is not a .blend file Blender can open.") from None
     elif not bpy.data.filepath:  # the bpy module starts with the default scene: use the bundled face
         if not face.available():
             raise BadInput("The bundled face (assets/face.blend) is missing; pass --blend with a face.")
@@ -159,9 +167,11 @@ def run(args) -> int:
         raise BadInput(f"The recording {args.audio} does not exist.")
     if args.render and not args.render.lower().endswith((".mp4", ".m4v", ".mov", ".mkv")):
         raise BadInput("--render needs a video file name ending in .mp4.")
-    if args.fps and not (1 <= args.fps <= 240):
+    if args.fps is not None and not (1 <= args.fps <= 240):
         raise BadInput(f"The frame rate {args.fps:g} is outside 1–240.")
     resolution = parse_resolution(args.resolution)
+    if args.out and os.path.isdir(args.out):
+        raise BadInput(f"--out {args.out} is a folder; give the .blend file to write, e.g. {args.out}/lines.blend.")
     shots = read_shots(args.shots) if args.shots else [
         {"id": args.line_id, "text": args.text, "audio": args.audio, "start": args.start_frame}]
     for s in shots:
@@ -174,11 +184,11 @@ def run(args) -> int:
         engine = compat.resolve_engine(scene, args.engine)
     except ValueError as exc:
         raise BadInput(str(exc)) from None
-    if args.fps:
+    if args.fps is not None:
         scene_mod.set_fps(scene, args.fps)
     obj = find_target(args.target)
     line.validate_target(obj)
-    rows = line.mapped_rows(obj, preset_rows(args.preset, obj.data.shape_keys.key_blocks.keys()))
+    rows = line.mapped_rows(obj, preset_rows(args.preset, obj.data.shape_keys.key_blocks.keys(), repr(obj.name)))
     fps = scene_mod.fps(scene)
     out_dir = os.path.dirname(os.path.abspath(args.out)) if args.out else ""
     audio_dir = os.path.join(out_dir, "lafal_audio") if out_dir else tempfile.mkdtemp(prefix="lafal_")

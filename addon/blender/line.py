@@ -5,6 +5,7 @@ fails in ``validate_target`` or ``plan``, before the scene is touched.
 """
 from __future__ import annotations
 
+import hashlib
 import math
 import os
 from dataclasses import dataclass, field
@@ -71,6 +72,15 @@ def _audio_module():
     return audio if hasattr(audio, "speak") and hasattr(audio, "align") else None
 
 
+def guide_voice_name(req: LineRequest) -> str:
+    """A file name of its own for the line's guide voice: the readable id plus a hash of everything that makes
+    the sound (id, text, voice, pitch, rate, lexicon), so two lines, two shots or two .blend files writing into
+    one folder never share or overwrite a WAV ("sc 1" and "sc_1" differ too)."""
+    safe = "".join(c if c.isalnum() or c in "-_" else "_" for c in str(req.line_id))[:40]
+    key = "\x1f".join(map(str, (req.line_id, req.text, req.voice, req.pitch, req.rate, req.lexicon)))
+    return f"lafal_{safe}_{hashlib.sha1(key.encode('utf-8')).hexdigest()[:10]}.wav"
+
+
 def audio_available() -> bool:
     return _audio_module() is not None
 
@@ -114,8 +124,7 @@ def plan(req: LineRequest, fps: float) -> Plan:
         else:
             out_dir = req.audio_dir or os.getcwd()
             os.makedirs(out_dir, exist_ok=True)
-            safe = "".join(c if c.isalnum() or c in "-_" else "_" for c in str(req.line_id))
-            sound_path = os.path.join(out_dir, f"lafal_{safe}.wav")
+            sound_path = os.path.join(out_dir, guide_voice_name(req))
             kw = {"rate": req.rate, "voice": req.voice}
             if req.pitch is not None:
                 kw["pitch"] = int(round(req.pitch))

@@ -137,6 +137,18 @@ def iter_phonemes(analysis: dict) -> Iterable[dict]:
             yield from s["phonemes"]
 
 
+def _pause_strengths(analysis: dict) -> dict[int, str]:
+    """Index of the word each pause of ``analysis`` follows → that pause's strength (the first word's index -1
+    for a leading pause)."""
+    words, out, k = analysis["words"], {}, 0
+    for p in analysis.get("pauses", []):
+        while k < len(words) and words[k]["end"] <= p["start"] + 1e-6:
+            k += 1
+        if p.get("strength"):
+            out[k - 1] = p["strength"]
+    return out
+
+
 def retime(analysis: dict, intervals: Sequence[tuple[float, float]], duration: float | None = None,
            min_pause: float = 0.02) -> dict:
     """A copy of `analysis` whose phonemes take `intervals` (in phoneme order); syllable and word times follow,
@@ -152,18 +164,19 @@ def retime(analysis: dict, intervals: Sequence[tuple[float, float]], duration: f
             raise LafalInputError(f"Phoneme times must increase; got {a:.3f}–{b:.3f} after {last:.3f}.")
         ph["start"], ph["end"] = a, b
         last = b
+    strength = _pause_strengths(analysis)   # punctuation decides strength, the new times decide length
     pauses = []
     prev_end = 0.0
-    for w in out["words"]:
+    for k, w in enumerate(out["words"]):
         for s in w["syllables"]:
             s["start"], s["end"] = s["phonemes"][0]["start"], s["phonemes"][-1]["end"]
         w["start"], w["end"] = w["syllables"][0]["start"], w["syllables"][-1]["end"]
         if w["start"] - prev_end > min_pause:
-            pauses.append({"start": prev_end, "end": w["start"]})
+            pauses.append({"start": prev_end, "end": w["start"], "strength": strength.get(k - 1, "short")})
         prev_end = w["end"]
     total = max(prev_end, float(duration) if duration is not None else prev_end)
     if total - prev_end > min_pause:
-        pauses.append({"start": prev_end, "end": total})
+        pauses.append({"start": prev_end, "end": total, "strength": strength.get(len(out["words"]) - 1, "long")})
     out["pauses"] = pauses
     out["duration"] = total
     return round_times(out)

@@ -1,7 +1,8 @@
 """Syllables over phonemes, labelled by the paper's three-level finite-state automaton (11 patterns).
 
 Splitting (PUEBI, the official spelling guide): one consonant between vowels goes right (sa-ya), two are split
-(man-di, Ap-ril), three or more split after the first (in-stru-men, bang-krut, ek-stra); word-initial and
+(man-di, Ap-ril), three or more split after the first (in-stru-men, bang-krut) except that "ks" stays a coda (eks-tra,
+eks-klu-sif); word-initial and
 word-final clusters stay (struk-tur, teks). Digraphs are single phonemes, so they never split.
 """
 from __future__ import annotations
@@ -79,6 +80,8 @@ def syllabify(phones: Sequence[Phone], spelling: str = "") -> tuple[list[Syllabl
             at = phones[a + 1].start
             keep = spelling and any(spelling.startswith(m, at) for m in _onset_morphemes())
             cut = a + 1 if keep else a + 2   # V.CCV for loan morphemes (pro-gram), else VC.CV
+        elif phones[a + 1].symbol == "k" and phones[a + 2].symbol == "s":
+            cut = a + 3          # "ks" (x, eks-) stays a coda before a consonant: eks-klu-sif, eks-tra, teks-til
         else:
             cut = a + 2          # VC.CC(C)V: after the first consonant
         bounds.append(cut)

@@ -46,7 +46,7 @@ def read_data_text(filename: str) -> str:
 def load_user(path: str | Path) -> list[dict[str, str]]:
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        text = p.read_text(encoding="utf-8-sig")   # spreadsheets save TSV with a byte-order mark
     except (OSError, UnicodeDecodeError) as exc:
         raise LafalDataError(f"Cannot read the table {p}: {exc}.") from None
     return parse_tsv(text, str(p))

@@ -123,3 +123,45 @@ def test_the_example_shot_list_and_lexicon_run(tmp_path):
     key = bpy.data.objects["LafalFace"].data.shape_keys
     assert keys.line_ids(key) == ["sc1_01", "sc1_02", "sc1_03"]
     assert keys.line_frame_range(key, "sc1_03")[0] == 200
+
+
+def test_guide_voice_files_never_collide(face_blend, tmp_path):
+    from addon.blender import line
+    a = line.guide_voice_name(line.LineRequest("sc 1", "ayah membaca koran"))
+    b = line.guide_voice_name(line.LineRequest("sc_1", "ayah membaca koran"))
+    c = line.guide_voice_name(line.LineRequest("sc 1", "ibu membuatkan susu"))
+    assert len({a, b, c}) == 3 and all(n.startswith("lafal_sc_1_") and n.endswith(".wav") for n in (a, b, c))
+    # two runs into one folder keep their own sound
+    out = tmp_path / "o"
+    for name, text in (("a", "ayah membaca koran"), ("b", "ibu membuatkan susu buat adik setiap pagi")):
+        assert batch.main(["--text", text, "--blend", str(face_blend), "--guide-voice",
+                           "--out", str(out / f"{name}.blend")]) == 0
+    lengths = []
+    for name in ("a", "b"):
+        bpy.ops.wm.open_mainfile(filepath=str(out / f"{name}.blend"))
+        snd = bpy.data.sounds[0]
+        lengths.append((snd.filepath, compat.strips(bpy.context.scene.sequence_editor)[0].frame_final_duration))
+    assert lengths[0][0] != lengths[1][0] and lengths[0][1] < lengths[1][1]
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["--blend", "NOT_A_BLEND"], "not a .blend"),
+    (["--out", "A_FOLDER"], "is a folder"),
+    (["--preset", "vrchat"], "matches none"),
+    (["--fps", "0"], "outside 1"),
+])
+def test_batch_bad_input_is_one_sentence(face_blend, tmp_path, capsys, args, needle):
+    junk = tmp_path / "junk.dat"
+    junk.write_bytes(b"\x00\x01 not a blend")
+    (tmp_path / "dir").mkdir()
+    args = [str(junk) if a == "NOT_A_BLEND" else str(tmp_path / "dir") if a == "A_FOLDER" else a for a in args]
+    base = ["--text", "ayah membaca koran"] + ([] if "--blend" in args else ["--blend", str(face_blend)])
+    assert batch.main(base + args) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error: ") and needle in err[0], err
+
+
+def test_shot_list_saved_with_a_byte_order_mark(face_blend, tmp_path):
+    shots = tmp_path / "bom.tsv"
+    shots.write_bytes("\ufeffid\ttext\r\nsc1\tayah membaca koran\r\n".encode("utf-8"))
+    assert batch.main(["--shots", str(shots), "--blend", str(face_blend), "--out", str(tmp_path / "o.blend")]) == 0

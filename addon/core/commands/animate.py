@@ -38,12 +38,14 @@ def load_json(path: str, what: str):
     try:
         if path == "-":
             return json.load(sys.stdin)
-        with open(path, encoding="utf-8") as fh:
+        with open(path, encoding="utf-8-sig") as fh:
             return json.load(fh)
     except OSError as exc:
         raise LafalInputError(f"Cannot read the {what} file {path}: {exc.strerror or exc}.") from None
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise LafalInputError(f"The {what} file {path} is not valid JSON ({exc}).") from None
+    except RecursionError:
+        raise LafalInputError(f"The {what} file {path} is nested too deeply to be timings JSON.") from None
 
 
 def analyses(args: argparse.Namespace) -> list[dict]:

@@ -18,7 +18,7 @@ def read_texts(args: argparse.Namespace) -> list[str]:
         raise LafalInputError("Give either a TEXT or --file, not both.")
     if args.file:
         try:
-            with open(args.file, encoding="utf-8") as fh:
+            with open(args.file, encoding="utf-8-sig") as fh:   # a byte-order mark is not text
                 lines = fh.read().splitlines()
         except (OSError, UnicodeDecodeError) as exc:
             raise LafalInputError(f"Cannot read the text file {args.file}: {exc}.") from None
