@@ -157,7 +157,7 @@ GAP_S = 0.5  # silence between consecutive lines that have no start frame of the
 def plan_lines(reqs, fps: float, obj, rows, first_start: int, progress=None) -> list[tuple[Plan, dict]]:
     """Plan several lines (no scene change). A request whose ``start_frame`` is None follows the previous line
     after GAP_S seconds; ``progress(i)`` is called after each line."""
-    plans, next_start = [], first_start
+    plans, next_start, spans = [], first_start, []
     for i, req in enumerate(reqs):
         if req.start_frame is None:
             req.start_frame = next_start
@@ -165,6 +165,11 @@ def plan_lines(reqs, fps: float, obj, rows, first_start: int, progress=None) -> 
         curves = curves_for(obj, p, rows)
         end = max(float(f.max()) for f, _ in curves.values())
         dur_end = req.start_frame + p.analysis.get("duration", 0) * fps
+        for other, (a, b) in spans:    # an explicit start inside another line: both tracks play there
+            if a <= req.start_frame < b or req.start_frame <= a < dur_end:
+                p.warnings.append(f"Line {req.line_id} (from frame {req.start_frame}) overlaps line {other} "
+                                  f"(frames {a:.0f}–{b:.0f}); the later line's track wins where both play.")
+        spans.append((req.line_id, (req.start_frame, dur_end)))
         next_start = int(math.ceil(max(end, dur_end) + GAP_S * fps))
         plans.append((p, curves))
         if progress is not None:

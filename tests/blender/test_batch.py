@@ -165,3 +165,12 @@ def test_shot_list_saved_with_a_byte_order_mark(face_blend, tmp_path):
     shots = tmp_path / "bom.tsv"
     shots.write_bytes("\ufeffid\ttext\r\nsc1\tayah membaca koran\r\n".encode("utf-8"))
     assert batch.main(["--shots", str(shots), "--blend", str(face_blend), "--out", str(tmp_path / "o.blend")]) == 0
+
+
+def test_overlapping_shots_warn(face_blend, tmp_path, capsys):
+    shots = tmp_path / "ov.tsv"
+    shots.write_text("id\ttext\tstart\nA\tayah membaca koran setiap pagi\t1\nB\tibu membuatkan susu\t5\n",
+                     encoding="utf-8")
+    assert batch.main(["--shots", str(shots), "--blend", str(face_blend)]) == 0
+    err = capsys.readouterr().err
+    assert "overlaps line A" in err
