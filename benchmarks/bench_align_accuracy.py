@@ -25,13 +25,13 @@ from addon.core import audio  # noqa: E402
 from bench_align_confidence import DEGRADE, degrade  # noqa: E402
 from addon.core.analyze import iter_phonemes  # noqa: E402
 
-SENTENCES = "/work/shared/data/table5_sentences.txt"
+SENTENCES = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "tests", "data",
+                         "table5_sentences.txt")   # the paper's Table 5, kept in the repo
 
 
 def load_sentences() -> list[str]:
-    path = SENTENCES if os.path.exists(SENTENCES) else os.path.join(os.path.dirname(__file__), "table5_sentences.txt")
-    with open(path, encoding="utf-8") as fh:
-        return [ln.strip() for ln in fh if ln.strip()]
+    with open(SENTENCES, encoding="utf-8") as fh:
+        return [ln.strip() for ln in fh if ln.strip() and not ln.startswith("#")]
 
 
 def measure(truths, wavs, sentences, **opts):

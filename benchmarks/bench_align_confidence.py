@@ -29,16 +29,16 @@ from addon.core import audio  # noqa: E402
 from addon.core.audio import audio_io, confidence  # noqa: E402
 
 _align_mod = sys.modules["addon.core.audio.align"]
-SENTENCES = "/work/shared/data/table5_sentences.txt"
+SENTENCES = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "tests", "data",
+                         "table5_sentences.txt")   # the paper's Table 5, kept in the repo
 VARIANTS = [("male", 0.8, 30), ("male", 1.3, 70), ("male", 1.0, 45), ("female", 1.3, 30), ("female", 0.8, 70),
             ("female", 1.1, 55)]
 DEGRADE = ["noise20", "noise10", "reverb", "phone8k", "dc", "quiet"]
 
 
 def load_sentences() -> list[str]:
-    path = SENTENCES if os.path.exists(SENTENCES) else os.path.join(os.path.dirname(__file__), "table5_sentences.txt")
-    with open(path, encoding="utf-8") as fh:
-        return [ln.strip() for ln in fh if ln.strip()]
+    with open(SENTENCES, encoding="utf-8") as fh:
+        return [ln.strip() for ln in fh if ln.strip() and not ln.startswith("#")]
 
 
 def degrade(x: np.ndarray, sr: int, kind: str, rng: np.random.Generator) -> tuple[np.ndarray, int]:

@@ -48,8 +48,9 @@ def main() -> int:
         os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
     except (AttributeError, OSError):
         pass
-    with open("/work/shared/data/table5_sentences.txt", encoding="utf-8") as fh:
-        sentences = [ln.strip() for ln in fh if ln.strip()]
+    with open(os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "tests", "data",
+                           "table5_sentences.txt"), encoding="utf-8") as fh:
+        sentences = [ln.strip() for ln in fh if ln.strip() and not ln.startswith("#")]
     reps = max(1, int(round(args.minutes * 60 / 27.5)))          # ~27.5 s per pass at rate 1.1 with pauses
     text = " ".join(s.capitalize() + "." for _ in range(reps) for s in sentences)
     tmp = tempfile.mkdtemp(prefix="lafal_speed_")

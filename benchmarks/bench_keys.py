@@ -24,12 +24,11 @@ import bpy  # noqa: E402
 
 from addon.blender import face, keys, line, mapping  # noqa: E402
 
-SENTENCES_FILES = (ROOT / "tests" / "data" / "table5_sentences.txt", Path("/work/shared/data/table5_sentences.txt"))
+SENTENCES_FILE = ROOT / "tests" / "data" / "table5_sentences.txt"
 
 
 def sentences() -> list[str]:
-    path = next(p for p in SENTENCES_FILES if p.is_file())
-    return [s.strip() for s in path.read_text(encoding="utf-8").splitlines() if s.strip() and not s.startswith("#")]
+    return [s.strip() for s in SENTENCES_FILE.read_text(encoding="utf-8").splitlines() if s.strip() and not s.startswith("#")]
 
 
 def load_face():

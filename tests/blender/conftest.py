@@ -10,8 +10,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-SENTENCES = next((p for p in (ROOT / "tests" / "data" / "table5_sentences.txt",
-                                Path("/work/shared/data/table5_sentences.txt")) if p.is_file()), None)
+SENTENCES = ROOT / "tests" / "data" / "table5_sentences.txt"
 
 try:
     import bpy  # noqa: F401
