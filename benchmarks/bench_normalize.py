@@ -13,10 +13,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from addon.core.normalize import normalize  # noqa: E402
 
-# Mixed on purpose: numbers, money, times, abbreviations, acronyms, reduplication, punctuation, emoji.
+# Mixed on purpose: numbers, money, times, abbreviations, acronyms, reduplication, punctuation, emoji, dates,
+# ranges, Roman numerals, old spelling, units, fractions, web addresses and hashtags.
 SAMPLE = ("Pada tahun 2024, Bpk. Budi membeli 3,5 kg beras seharga Rp15.000 di Jl. Merdeka No. 7 — "
           "anak2 DPR yg tdk hadir (sekitar 50%) pulang pukul 10:30! Jum'at ke-17 kué-kué 😀 hmm... "
-          "Saya makan nasi goreng dengan teman-teman di rumah makan.").split()
+          "Saya makan nasi goreng dengan teman-teman di rumah makan. Bab IV: Soekarno lahir 06-06-1901, "
+          "umur 10-20 thn, 3 x 2 = 6, 100m ½ kg, lihat www.kompas.com #MerdekaBelajar DPR DAN RUU TNI.").split()
 
 
 def make_text(n_words: int) -> str:

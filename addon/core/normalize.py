@@ -3,7 +3,9 @@
 Case folding, punctuation → pauses, numbers → words (``numbers.py``), abbreviations
 (``data/abbreviations.tsv``), reduplication, acronyms spelled with letter names (``data/letters.tsv``),
 diacritics folded (é è ê ë kept: they force the e reading downstream), unspeakable characters skipped
-with one warning. One regex pass over the whole text, so the work is linear in its length.
+with one warning. Also dates (17-08-1945), ranges (10-20), fractions, units (data/units.tsv), "3 x 2", web
+addresses, e-mails and hashtags; the word-level rules (acronyms in capitals, old spelling in names, Roman
+numerals) live in ``normalize_rules.py``. A byte-order mark is skipped like any format character. One regex pass over the whole text, so the work is linear in its length.
 """
 from __future__ import annotations
 
@@ -12,6 +14,7 @@ import re
 import unicodedata
 from dataclasses import dataclass
 
+from . import normalize_rules as rules
 from . import numbers, tables
 from .errors import LafalDataError, LafalInputError
 
@@ -100,23 +103,50 @@ def _alt(entries) -> str:
 
 
 @functools.lru_cache(maxsize=None)
+def _units() -> dict[str, tuple[str, ...]]:
+    out = {row["unit"]: tuple(row["word"].split()) for row in tables.load("units")}
+    if not all(ws and all(_WORD_OK.fullmatch(w) for w in ws) for ws in out.values()):
+        raise LafalDataError("units.tsv has a word that is not lower-case letters.")
+    return out
+
+
+_TLD = r"(?:com|org|net|info|io|(?:co|go|ac|or|sch|my|web)\.id|id)"
+_NUM_START = r"(?<![0-9.,:/\-\u2013])"         # a date, range or fraction starts a number run
+_NUM_END = r"(?![0-9]|[.,/\-\u2013][0-9])"
+
+
+@functools.lru_cache(maxsize=None)
 def _pattern() -> re.Pattern:
     _, special = _abbreviations()
     cur_alts = _alt(_currencies())
+    unit_alts = "|".join(re.escape(u) for u in sorted(_units(), key=len, reverse=True))
+    after_num = r"(?:(?<=[0-9])|(?<=[0-9][ \u00A0]))"
     alternatives = [
         r"(?P<para>\n[^\S\n]*\n\s*)",
+        r"(?P<email>(?<![A-Za-z0-9._%+\-])[A-Za-z0-9._%+\-]+@[A-Za-z0-9\-]+(?:\.[A-Za-z0-9\-]+)*\.[A-Za-z]{2,})",
+        r"(?P<url>(?<![A-Za-z0-9.\-/])(?:(?i:https?://)[^\s]*[A-Za-z0-9/]|(?i:www)\.[^\s]*[A-Za-z0-9/]"
+        f"|[A-Za-z0-9\\-]+(?:\\.[A-Za-z0-9\\-]+)*\\.{_TLD}(?![A-Za-z0-9])(?:/(?:[^\\s]*[A-Za-z0-9/])?)?))",
+        r"(?P<hashtag>(?<![A-Za-z0-9&])#(?P<htag>[A-Za-z0-9_]*[A-Za-z][A-Za-z0-9_]*))",
         f"(?P<abbr>{_alt(special)})",
         # An initial: "B.J. Habibie" (a capital letter, a period, then a capital): no sentence end.
         f"(?P<initial>(?<![{_L}{_MARK}])[A-Z](?=\\.[ \\t\\u00A0]*[A-Z]))\\.",
         f"(?P<cur>(?P<csym>{cur_alts})\\.?[ \\u00A0]?(?P<cnum>{_INT})(?:,(?P<cfrac>[0-9]+)|,-)?"
         f"(?:[ \\u00A0]+(?P<cscale>(?i:ribu|juta|miliar|milyar|triliun))(?![{_L}]))?)",
+        f"(?P<date>{_NUM_START}(?P<dd>[0-9]{{1,2}})(?P<dsep>[-/.])(?P<dm>[0-9]{{1,2}})(?P=dsep)(?P<dy>[0-9]{{4}})"
+        f"{_NUM_END})",
         r"(?P<phone>(?<![0-9])(?:\+[0-9]{1,3}|\(0[0-9]{1,4}\)|0[0-9]{1,4})(?:[- \u00A0]?[0-9]{2,5}){1,4}(?![0-9]))",
+        f"(?P<range>{_NUM_START}(?<![{_L}])(?P<ra>{_INT})[-\u2013](?P<rb>{_INT})(?P<rpct>[ \\u00A0]?%)?"
+        f"(?![{_L}0-9]|[.,/\\-\u2013][0-9]))",
+        f"(?P<fraction>{_NUM_START}(?P<fa>[0-9]{{1,3}})/(?P<fb>[0-9]{{1,3}}){_NUM_END})",
+        f"(?P<vfrac>(?P<vint>[0-9]+)?(?P<vsign>{_alt(numbers.fraction_signs())}))",
         f"(?P<ord>(?<![{_L}0-9])[Kk][Ee][{_HY}]?(?P<onum>{_INT}))",
         r"(?P<time>(?<![0-9.,:])(?P<th>[0-9]{1,2})(?P<tsep>[:.])(?P<tm>[0-9]{2})(?:(?P=tsep)(?P<ts>[0-9]{2}))?"
         r"(?![0-9]|[.:,][0-9]))",
         f"(?P<num>(?P<neg>(?<![^\\s(\\[{{\"'“‘«])[-\u2212](?=[0-9]))?(?P<int>{_INT})(?:,(?P<frac>[0-9]+))?"
         f"(?P<an>-an(?![{_L}]))?(?P<pct>[ \\u00A0]?%)?)",
         r"(?P<dotted>[0-9]+(?:\.[0-9]+)+)",
+        f"(?P<mul>{after_num}[x\u00D7](?=[ \\u00A0]?[0-9]|(?![{_L}0-9])))",
+        f"(?P<unit>{after_num}(?P<uname>{unit_alts})(?![{_L}0-9]))",
         f"(?P<redup>(?P<rbase>{_PART})2(?P<rsuf>nya|an|kan|ku|mu|lah|pun)?(?![0-9{_L}]))",
         f"(?P<word>{_WORD})",
         "(?P<punct>[.!?…,;:。！？，、；：]+)",
@@ -200,11 +230,18 @@ def _word_pieces(chunk: str, shouting: bool) -> tuple[tuple[tuple[str, int, int]
         folded = _fold(original, [])
         if folded:
             caps = not any(c.islower() for c in original)
-            spelled = folded not in plain and (not (VOWELS & set(folded)) or (
-                caps and len(folded) <= 4 and not shouting))
+            if not (VOWELS & set(folded)):
+                spelled = folded not in plain
+            elif caps and (folded not in plain or folded in rules.acronyms()):
+                spelled = rules.spell_capitals(folded, shouting)
+            else:
+                spelled = False
+            if not spelled and original[0].isupper() and folded not in plain:
+                folded = rules.modern_spelling(folded)      # Soekarno → sukarno
             parts.append((folded, original, offset, spelled))
         offset += len(original) + 1
     if not any(p[3] for p in parts):
+        whole = "-".join(p[0] for p in parts)          # in modern spelling
         return ((whole, 0, len(chunk)),) if whole else (), tuple(bad)
     out: list[tuple[str, int, int]] = []
     for folded, original, off, spelled in parts:
@@ -255,6 +292,25 @@ def _number_words(m: re.Match) -> list[str]:
         return _dotted_words(m.group())
     if kind == "dotted":
         return _dotted_words(m.group())
+    if kind == "date":
+        d, mo = int(m["dd"]), int(m["dm"])
+        out = numbers.date(d, mo, m["dy"]) or numbers.date(mo, d, m["dy"])    # 08/17/1945: only one reading
+        if out is not None:
+            return out
+        if m["dsep"] == ".":
+            return _dotted_words(m.group())
+        return [w for g in (m["dd"], m["dm"], m["dy"]) for w in numbers.integer(g)]
+    if kind == "range":
+        out = _int_words(m["ra"]) + [numbers.word("range")] + _int_words(m["rb"])
+        return out + [numbers.word("percent")] if m["rpct"] else out
+    if kind == "fraction":
+        return numbers.fraction(m["fa"], m["fb"])
+    if kind == "vfrac":
+        return (numbers.integer(m["vint"]) if m["vint"] else []) + list(numbers.fraction_signs()[m["vsign"]])
+    if kind == "mul":
+        return [numbers.word("times")]
+    if kind == "unit":
+        return list(_units()[m["uname"]])
     if kind == "phone":
         plus = numbers.word("plus")
         return [plus if c == "+" else numbers.word(c) for c in m.group() if c == "+" or "0" <= c <= "9"]
@@ -268,6 +324,30 @@ def _dotted_words(s: str) -> list[str]:
         if i:
             out.append(numbers.word("dot"))
         out += numbers.integer(group)
+    return out
+
+
+def _address_words(m: re.Match, shouting: bool, bad: dict[str, None]) -> list[tuple[str, int, int]]:
+    """A web address, e-mail or hashtag → (word, start, end) relative to the match: each piece its own span."""
+    out: list[tuple[str, int, int]] = []
+    if m.lastgroup == "hashtag":
+        off = m.start("htag") - m.start()
+        for a, b in rules.hashtag_pieces(m["htag"]):
+            piece = m["htag"][a:b]
+            if piece.isdigit():
+                out += [(w, off + a, off + b) for w in numbers.integer(piece)]
+            else:
+                words, wbad = _word_pieces(piece, shouting)
+                bad.update(dict.fromkeys(wbad))
+                out += [(w, off + a + x, off + a + y) for w, x, y in words]
+        return out
+    for kind, a, b, piece in rules.url_pieces(m.group()):
+        if kind == "fixed":
+            out += [(w, a, b) for w in rules.url_readings()[piece]]
+        elif kind == "digits":
+            out += [(w, a, b) for w in numbers.digits(piece)]
+        else:
+            out += [(w, a + x, a + y) for w, x, y in _word_pieces(piece.lower(), False)[0]]
     return out
 
 
@@ -316,9 +396,19 @@ def normalize(text: str) -> Normalized:
                         pieces += ((m["rsuf"].lower(), len(base) + 1, end - start),)
             else:
                 pieces, wbad = _word_pieces(m.group(), shouting)
+                if tokens and tokens[-1].kind == "word" and numbers.roman(m.group()):   # Bab IV, Dunia II
+                    prev = tokens[-1]
+                    prev_text = text[prev.source[0]:prev.source[1]]
+                    roman = rules.roman_words(m.group(), prev.text, prev_text if len(prev_text) > 1 else "")
+                    if roman:
+                        pieces = tuple((w, 0, end - start) for w in roman)
             for c in wbad:
                 bad[c] = None
             for w, a, b in pieces:
+                tokens.append(Token("word", w, (start + a, start + b)))
+                has_word = True
+        elif kind in ("url", "email", "hashtag"):
+            for w, a, b in _address_words(m, shouting, bad):
                 tokens.append(Token("word", w, (start + a, start + b)))
                 has_word = True
         elif kind == "initial":

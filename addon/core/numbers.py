@@ -14,7 +14,8 @@ MAX_CARDINAL_DIGITS = 15          # up to 999 999 999 999 999; longer digit stri
 _SCALES = ((10 ** 12, "trillion"), (10 ** 9, "billion"), (10 ** 6, "million"), (10 ** 3, "thousand"))
 _REQUIRED = tuple(str(d) for d in range(10)) + (
     "10", "11", "100", "1000", "teen", "ten", "hundred", "thousand", "million", "billion", "trillion",
-    "decimal", "dot", "minus", "plus", "percent", "ordinal", "approx_suffix")
+    "decimal", "dot", "minus", "plus", "percent", "ordinal", "approx_suffix", "range", "per", "times", "first")
+_ROMAN = {"I": 1, "V": 5, "X": 10}
 
 
 @functools.lru_cache(maxsize=None)
@@ -29,6 +30,38 @@ def words() -> dict[str, str]:
 
 def word(key: str) -> str:
     return words()[key]
+
+
+@functools.lru_cache(maxsize=None)
+def months() -> dict[int, str]:
+    """Month number → name, from months.tsv (all twelve required)."""
+    table = {int(row["month"]): row["name"] for row in tables.load("months")}
+    if sorted(table) != list(range(1, 13)) or not all(n.isalpha() and n.islower() for n in table.values()):
+        raise LafalDataError("months.tsv must name the months 1 to 12 in lower-case letters.")
+    return table
+
+
+def date(day: int, month: int, year: str) -> list[str] | None:
+    """17, 8, "1945" → tujuh belas agustus seribu sembilan ratus empat puluh lima; None if not a date."""
+    if not (1 <= month <= 12 and 1 <= day <= (29 if month == 2 else 30 if month in (4, 6, 9, 11) else 31)):
+        return None
+    return cardinal(day) + [months()[month]] + integer(year)
+
+
+def roman(s: str) -> int | None:
+    """Value of a Roman numeral in I, V, X written canonically (I to XXXIX), else None ("IIII", "VX", "IL")."""
+    if not s or len(s) > 7 or any(c not in _ROMAN for c in s):
+        return None
+    total = 0
+    for i, c in enumerate(s):
+        v = _ROMAN[c]
+        total += -v if i + 1 < len(s) and _ROMAN[s[i + 1]] > v else v
+    return total if 1 <= total <= 39 and _to_roman(total) == s else None
+
+
+def _to_roman(n: int) -> str:
+    tens, units = divmod(n, 10)
+    return "X" * tens + ("", "I", "II", "III", "IV", "V", "VI", "VII", "VIII", "IX")[units]
 
 
 def _below_thousand(n: int, w: dict[str, str]) -> list[str]:
@@ -104,6 +137,25 @@ def ordinal(n: int) -> list[str]:
     """ke-1 → kesatu, ke-17 → ketujuh belas, ke-100 → keseratus (prefix glued to the first word)."""
     spoken = cardinal(n)
     return [word("ordinal") + spoken[0]] + spoken[1:]
+
+
+def regnal(n: int) -> list[str]:
+    """The ordinal after a name: Perang Dunia II → kedua, Hamengkubuwono IX → kesembilan, I → pertama."""
+    return [word("first")] if n == 1 else ordinal(n)
+
+
+@functools.lru_cache(maxsize=None)
+def fraction_signs() -> dict[str, tuple[str, ...]]:
+    """"½" → (setengah,), "¾" → (tiga, perempat), from fractions.tsv."""
+    out = {row["sign"]: tuple(row["words"].split()) for row in tables.load("fractions")}
+    if not all(ws and all(w.isalpha() and w.islower() for w in ws) for ws in out.values()):
+        raise LafalDataError("fractions.tsv has a reading that is not lower-case words.")
+    return out
+
+
+def fraction(numerator: str, denominator: str) -> list[str]:
+    """3/4 → tiga per empat, 1/2 → satu per dua (the written fraction; the sign ½ is read from numbers.tsv)."""
+    return integer(numerator) + [word("per")] + integer(denominator)
 
 
 def clock(hours: int, minutes: int, seconds: int | None = None) -> list[str]:

@@ -83,7 +83,7 @@ GOLDEN = [
     ("s.d. besok", "sampai dengan besok"),
     ("3,5 kg", "tiga koma lima kilogram"),
     ("A & B", "a dan bé"),
-    ("B.J. Habibie datang.", "bé jé habibie datang ."),           # initials are not sentence ends
+    ("B.J. Habibie datang.", "bé jé habibi datang ."),            # initials; old spelling ie → i
     ("tgl. 17 Agustus", "tanggal tujuh belas agustus"),
     ("Dia bilang no.", "dia bilang no ."),                         # "no." with nothing after: a sentence end
     # reduplication and hyphens
@@ -243,7 +243,9 @@ def test_any_unicode_text_errors_cleanly_or_gives_ordered_spans(text):
 
 _PIECES = st.sampled_from(["saya", "Anak2", "DPR", "ke-17", "1.001.000", "3,5", "Rp5.000", "50%", "10:30",
                            "07.30", "-5", "Jum'at", "é", "😀", ",", ".", "?!", " - ", "—", "\n\n", '"', "(",
-                           "Dr.", "yg", "hmm", "0812", "e\u0301", " ", "2", "-", ":", "%", "Rp"])
+                           "Dr.", "yg", "hmm", "0812", "e\u0301", " ", "2", "-", ":", "%", "Rp", "17-08-1945",
+                           "10-20", "Bab", "IV", "Dunia", "www.a.com", "a@b.id", "#Tag", "½", "x", "m", "/",
+                           "Soekarno", "@", "\ufeff", "RUU", "°C"])
 
 
 @settings(max_examples=400, deadline=None)
@@ -254,3 +256,80 @@ def test_mixed_pieces_give_ordered_spans(text):
     except LafalInputError:
         return
     check_tokens(text, result.tokens)
+
+
+# QA findings (tests/core/test_qa_findings.py) and the written forms around them
+GOLDEN_FORMS = [
+    # dates: day month year, month names from months.tsv; an impossible date is read as numbers
+    ("Proklamasi 17-08-1945 dibacakan.",
+     "proklamasi tujuh belas agustus seribu sembilan ratus empat puluh lima dibacakan ."),
+    ("17/08/1945", "tujuh belas agustus seribu sembilan ratus empat puluh lima"),
+    ("17.08.1945", "tujuh belas agustus seribu sembilan ratus empat puluh lima"),
+    ("08/17/1945", "tujuh belas agustus seribu sembilan ratus empat puluh lima"),   # only one reading fits
+    ("01-02-2000", "satu februari dua ribu"),
+    ("31-02-2000", "tiga puluh satu nol dua dua ribu"),
+    # ranges; phone numbers stay digit by digit
+    ("10-20", "sepuluh sampai dua puluh"),
+    ("2020–2024", "dua ribu dua puluh sampai dua ribu dua puluh empat"),
+    ("10-20%", "sepuluh sampai dua puluh persen"),
+    ("5-10 km", "lima sampai sepuluh kilometer"),
+    ("0812-3456", "nol delapan satu dua tiga empat lima enam"),
+    ("12-34-56", "dua belas tiga puluh empat lima puluh enam"),
+    # Roman numerals: after a context word a cardinal, after a name an ordinal, elsewhere letters
+    ("Bab IV", "bab empat"), ("Bab XII", "bab dua belas"), ("abad XXI", "abad dua puluh satu"),
+    ("Pasal 3 ayat IX", "pasal tiga ayat sembilan"), ("kelas X", "kelas sepuluh"),
+    ("Perang Dunia II", "perang dunia kedua"), ("Perang Dunia I", "perang dunia pertama"),
+    ("Paus Yohanes Paulus II", "paus yohanes paulus kedua"),
+    ("Sri Sultan Hamengkubuwono IX", "sri sultan hamengkubuwono kesembilan"),
+    ("vitamin C", "vitamin cé"), ("tipe V", "tipe fé"), ("Bab IIII", "bab i i i i"),
+    # shouted headlines: known acronyms and unpronounceable words are spelled, the rest read
+    ("DPR KPK UI TNI BUMN", "dé pé ér ka pé ka u i té én i bé u ém én"),
+    ("DPR DAN KPK BAHAS RUU", "dé pé ér dan ka pé ka bahas ér u u"),
+    ("PDIP DAN GOLKAR SETUJU", "pé dé i pé dan golkar setuju"),
+    ("POLRI ABRI ASEAN", "polri abri asean"), ("ABRI", "abri"),
+    # written forms
+    ("pk. 10.00", "pukul sepuluh"), ("thn 2024", "tahun dua ribu dua puluh empat"),
+    ("100m", "seratus meter"), ("2 kg 3 cm 10 l", "dua kilogram tiga sentimeter sepuluh liter"),
+    ("30°C", "tiga puluh derajat celsius"), ("Rp100M", "seratus rupiah ém"),
+    ("1/2", "satu per dua"), ("3/4", "tiga per empat"), ("½ ¼ 2¾", "setengah seperempat dua tiga perempat"),
+    ("3 x 2", "tiga kali dua"), ("3×2", "tiga kali dua"), ("minum 3x sehari", "minum tiga kali sehari"),
+    ("sinar x", "sinar éks"),
+    # old spelling in names (capitalised only; modern words from lexicon_e and the exceptions table kept)
+    ("Soekarno Djakarta Tjokroaminoto Habibie", "sukarno jakarta cokroaminoto habibi"),
+    ("Sjahrir Njoto Achmad Pandjaitan", "syahrir nyoto akhmad panjaitan"),
+    ("Banjir di Panji", "banjir di panji"), ("Koefisien Chandra", "koefisien chandra"),
+    ("soekarno", "soekarno"),
+    # web addresses, e-mails, hashtags
+    ("www.kompas.com", "wé wé wé titik kompas titik kom"),
+    ("info@lafal.co.id", "info et lafal titik ko titik i dé"),
+    ("lihat https://kompas.com/a.", "lihat kompas titik kom garis miring a ."),
+    ("#MerdekaBelajar", "merdeka belajar"), ("#DPR2024", "dé pé ér dua ribu dua puluh empat"),
+    # a byte-order mark is skipped silently
+    ("\ufeffsaya makan", "saya makan"),
+]
+
+
+@pytest.mark.parametrize("text, expected", GOLDEN_FORMS)
+def test_golden_forms(text, expected):
+    assert spoken(text) == expected
+
+
+@pytest.mark.parametrize("text, piece", [("lahir 17-08-1945 di", "17-08-1945"), ("umur 10-20 tahun", "10-20"),
+                                         ("Bab XII isi", "XII"), ("setengah ½", "½")])
+def test_new_number_forms_share_their_span(text, piece):
+    start = text.index(piece)
+    spans = {t.source for t in normalize(text).tokens if t.source[0] >= start and t.source[1] <= start + len(piece)}
+    assert spans == {(start, start + len(piece))}
+
+
+def test_bom_is_skipped_without_warning_and_spans_stay_in_the_original():
+    result = normalize("\ufeffsaya makan")
+    assert result.warnings == []
+    assert [t.source for t in result.tokens] == [(1, 5), (6, 11)]
+
+
+def test_url_pieces_have_their_own_spans():
+    text = "www.kompas.com"
+    pieces = [(t.text, text[slice(*t.source)]) for t in normalize(text).tokens]
+    assert pieces == [("wé", "w"), ("wé", "w"), ("wé", "w"), ("titik", "."), ("kompas", "kompas"),
+                      ("titik", "."), ("kom", "com")]

@@ -105,3 +105,25 @@ def test_table_words_are_plain_lower_case():
     import re
     for key, w in numbers.words().items():
         assert re.fullmatch(r"[a-z]+", w), (key, w)
+
+
+@pytest.mark.parametrize("numeral, value", [("I", 1), ("IV", 4), ("IX", 9), ("XII", 12), ("XXI", 21),
+                                            ("XXXIX", 39), ("IIII", None), ("VX", None), ("XL", None),
+                                            ("VV", None), ("", None), ("iv", None)])
+def test_roman(numeral, value):
+    assert numbers.roman(numeral) == value
+
+
+@pytest.mark.parametrize("d, m, y, spoken", [
+    (17, 8, "1945", "tujuh belas agustus seribu sembilan ratus empat puluh lima"),
+    (1, 1, "2000", "satu januari dua ribu"), (29, 2, "2024", "dua puluh sembilan februari dua ribu dua puluh empat"),
+    (31, 4, "2000", None), (0, 5, "2000", None), (5, 13, "2000", None)])
+def test_date(d, m, y, spoken):
+    out = numbers.date(d, m, y)
+    assert (" ".join(out) if out else None) == spoken
+
+
+def test_regnal_fraction_and_signs():
+    assert numbers.regnal(1) == ["pertama"] and numbers.regnal(2) == ["kedua"]
+    assert numbers.fraction("3", "4") == ["tiga", "per", "empat"]
+    assert numbers.fraction_signs()["¾"] == ("tiga", "perempat")
