@@ -22,7 +22,7 @@ sys.path.insert(0, str(ROOT))
 
 import bpy  # noqa: E402
 
-from addon.blender import face, keys, line, mapping  # noqa: E402
+from addon.blender import face, line, mapping  # noqa: E402
 
 SENTENCES_FILE = ROOT / "tests" / "data" / "table5_sentences.txt"
 

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 from . import normalize_rules as rules
 from . import numbers, tables
+from .number_words import currencies, number_words, units
 from .errors import LafalDataError, LafalInputError
 
 
@@ -51,8 +52,6 @@ _APOS_SET = frozenset(_APOS)
 # Integers: "12.345.678" (dot = thousands separator) or plain digits. Possessive so that a digit run
 # followed by ".5" is not split; such runs are read by the "dotted" alternative ("3.1" → tiga titik satu).
 _INT = r"[0-9]{1,3}(?:\.[0-9]{3})++(?![0-9]|\.[0-9])|[0-9]++(?!\.[0-9])"
-_SCALE_WORDS = {"ribu": "thousand", "juta": "million", "miliar": "billion", "milyar": "billion",
-                "triliun": "trillion"}
 # Brackets, quotes and ASCII signs between words are dropped without a warning.
 _SILENT = frozenset("\"'()[]{}<>*_/\\|~^`#@+=-%$&¡¿«»‹›“”„‟‘’‚‛「」『』【】〔〕〈〉《》•·")
 
@@ -79,14 +78,6 @@ def _abbreviations() -> tuple[dict[str, tuple[str, ...]], dict[str, tuple[str, .
     return plain, special
 
 
-@functools.lru_cache(maxsize=None)
-def _currencies() -> dict[str, str]:
-    out = {row["symbol"].lower(): row["word"] for row in tables.load("currencies")}
-    if not all(_WORD_OK.fullmatch(w) for w in out.values()):
-        raise LafalDataError("currencies.tsv has a word that is not lower-case letters.")
-    return out
-
-
 def _alt(entries) -> str:
     """Regex alternation of literal entries (longest first), case-insensitive, whole-word at letters."""
     parts = []
@@ -102,14 +93,6 @@ def _alt(entries) -> str:
     return f"(?i:{'|'.join(parts)})" if parts else "(?!)"
 
 
-@functools.lru_cache(maxsize=None)
-def _units() -> dict[str, tuple[str, ...]]:
-    out = {row["unit"]: tuple(row["word"].split()) for row in tables.load("units")}
-    if not all(ws and all(_WORD_OK.fullmatch(w) for w in ws) for ws in out.values()):
-        raise LafalDataError("units.tsv has a word that is not lower-case letters.")
-    return out
-
-
 _TLD = r"(?:com|org|net|info|io|(?:co|go|ac|or|sch|my|web)\.id|id)"
 _NUM_START = r"(?<![0-9.,:/\-\u2013])"         # a date, range or fraction starts a number run
 _NUM_END = r"(?![0-9]|[.,/\-\u2013][0-9])"
@@ -118,8 +101,8 @@ _NUM_END = r"(?![0-9]|[.,/\-\u2013][0-9])"
 @functools.lru_cache(maxsize=None)
 def _pattern() -> re.Pattern:
     _, special = _abbreviations()
-    cur_alts = _alt(_currencies())
-    unit_alts = "|".join(re.escape(u) for u in sorted(_units(), key=len, reverse=True))
+    cur_alts = _alt(currencies())
+    unit_alts = "|".join(re.escape(u) for u in sorted(units(), key=len, reverse=True))
     after_num = r"(?:(?<=[0-9])|(?<=[0-9][ \u00A0]))"
     alternatives = [
         r"(?P<para>\n[^\S\n]*\n\s*)",
@@ -254,79 +237,6 @@ def _word_pieces(chunk: str, shouting: bool) -> tuple[tuple[tuple[str, int, int]
     return tuple(out), tuple(bad)
 
 
-# ---------------------------------------------------------------- numbers
-
-def _int_words(s: str) -> list[str]:
-    return numbers.integer(s.replace(".", ""))
-
-
-def _number_words(m: re.Match) -> list[str]:
-    kind = m.lastgroup
-    if kind == "num":
-        digits = m["int"].replace(".", "")
-        out = numbers.decimal(digits, m["frac"]) if m["frac"] else numbers.integer(digits)
-        if m["neg"]:
-            out = [numbers.word("minus")] + out
-        if m["an"]:
-            out[-1] += numbers.word("approx_suffix")      # 1990-an → ... sembilan puluhan
-        if m["pct"]:
-            out.append(numbers.word("percent"))
-        return out
-    if kind == "cur":
-        digits, frac = m["cnum"].replace(".", ""), m["cfrac"]
-        out = numbers.decimal(digits, frac) if frac and frac.strip("0") else numbers.integer(digits)
-        if m["cscale"]:
-            out.append(numbers.word(_SCALE_WORDS[m["cscale"].lower()]))
-        return out + [_currencies()[m["csym"].lower()]]
-    if kind == "ord":
-        digits = m["onum"].replace(".", "")
-        if len(digits) > numbers.MAX_CARDINAL_DIGITS:
-            return [numbers.word("ordinal")] + numbers.digits(digits)
-        return numbers.ordinal(int(digits))
-    if kind == "time":
-        h, mi, s = int(m["th"]), int(m["tm"]), m["ts"]
-        if h <= 24 and mi <= 59 and (s is None or int(s) <= 59):
-            return numbers.clock(h, mi, int(s) if s is not None else None)
-        if m["tsep"] == ":":
-            return [w for g in (m["th"], m["tm"], s) if g for w in numbers.integer(g)]
-        return _dotted_words(m.group())
-    if kind == "dotted":
-        return _dotted_words(m.group())
-    if kind == "date":
-        d, mo = int(m["dd"]), int(m["dm"])
-        out = numbers.date(d, mo, m["dy"]) or numbers.date(mo, d, m["dy"])    # 08/17/1945: only one reading
-        if out is not None:
-            return out
-        if m["dsep"] == ".":
-            return _dotted_words(m.group())
-        return [w for g in (m["dd"], m["dm"], m["dy"]) for w in numbers.integer(g)]
-    if kind == "range":
-        out = _int_words(m["ra"]) + [numbers.word("range")] + _int_words(m["rb"])
-        return out + [numbers.word("percent")] if m["rpct"] else out
-    if kind == "fraction":
-        return numbers.fraction(m["fa"], m["fb"])
-    if kind == "vfrac":
-        return (numbers.integer(m["vint"]) if m["vint"] else []) + list(numbers.fraction_signs()[m["vsign"]])
-    if kind == "mul":
-        return [numbers.word("times")]
-    if kind == "unit":
-        return list(_units()[m["uname"]])
-    if kind == "phone":
-        plus = numbers.word("plus")
-        return [plus if c == "+" else numbers.word(c) for c in m.group() if c == "+" or "0" <= c <= "9"]
-    raise AssertionError(kind)
-
-
-def _dotted_words(s: str) -> list[str]:
-    """Dots that are not thousands separators (3.1, 1.2.3): read as "titik"."""
-    out: list[str] = []
-    for i, group in enumerate(s.split(".")):
-        if i:
-            out.append(numbers.word("dot"))
-        out += numbers.integer(group)
-    return out
-
-
 def _address_words(m: re.Match, shouting: bool, bad: dict[str, None]) -> list[tuple[str, int, int]]:
     """A web address, e-mail or hashtag → (word, start, end) relative to the match: each piece its own span."""
     out: list[tuple[str, int, int]] = []
@@ -443,7 +353,7 @@ def normalize(text: str) -> Normalized:
             key = (kind, m.group())
             spoken = number_cache.get(key)
             if spoken is None:     # same kind and same characters always read the same
-                spoken = number_cache[key] = tuple(_number_words(m))
+                spoken = number_cache[key] = tuple(number_words(m))
             for w in spoken:
                 tokens.append(Token("word", w, (start, end)))
             has_word = True

@@ -35,7 +35,7 @@ def load(path: str | os.PathLike, rate: int = WORK_RATE, max_seconds: float = MA
         raise LafalAudioError(f"The recording {name} is empty (0 bytes).")
     try:
         f = sf.SoundFile(str(p), mode="r")
-    except (sf.LibsndfileError, RuntimeError, TypeError, ValueError) as exc:
+    except (sf.LibsndfileError, RuntimeError, TypeError, ValueError):
         raise LafalAudioError(f"The file {name} is not audio that Lafal can read ({FORMATS}).") from None
     except OSError as exc:
         raise LafalAudioError(f"The recording {name} cannot be read ({exc.strerror or exc}).") from None
