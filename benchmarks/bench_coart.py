@@ -66,6 +66,31 @@ def naive(analysis: dict, fps: float, seconds: float) -> float:
     return time.perf_counter() - t0
 
 
+def linear_check(copies: int = 17, factor: int = 10, fps: float = 24.0) -> None:
+    """One line of text without line breaks (the ten sentences joined by full stops, ``copies`` times, ~10 KB)
+    against ``factor`` times as much: animate's time ratio (linear = ~factor) and peak traced memory (the
+    ANIMATION dict included)."""
+    import tracemalloc
+    base = SENTENCES.read_text(encoding="utf-8").replace("\n", ". ") if SENTENCES.exists() else ". ".join(FALLBACK)
+    res = []
+    for k in (copies, copies * factor):
+        an = analyze(base * k)
+        t0 = time.perf_counter()
+        anim = animate(an, fps=fps)
+        res.append((len(base) * k, time.perf_counter() - t0, len(anim["frames"])))
+        del anim
+    tracemalloc.start()
+    anim = animate(an, fps=fps)
+    held, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    del anim
+    (c1, t1, f1), (c2, t2, f2) = res
+    print(f"one-line text: {c1 / 1000:.0f} KB {t1:.2f} s ({f1} frames), {c2 / 1000:.0f} KB {t2:.2f} s ({f2} frames); "
+          f"time ratio x{factor} input: {t2 / t1:.1f} (linear = {factor})")
+    print(f"  {c2 / 1000:.0f} KB: peak traced memory {peak / 2**20:.0f} MB, of which the ANIMATION dict "
+          f"{held / 2**20:.0f} MB")
+
+
 def main() -> int:
     fps = 24.0
     an = hour_analysis()
@@ -95,6 +120,7 @@ def main() -> int:
           f"{n_keys / n_lines:.0f} keys per line")
     print(f"naive per-frame Python loop: {naive_line * 1000:.1f} ms per line; ratio naive / animate: "
           f"{naive_line / per_line:.0f}x")
+    linear_check()
     return 0
 
 

@@ -38,23 +38,35 @@ def _scaled(unit: str, controls: Controls) -> np.ndarray:
     return out
 
 
-def run_passes(analysis: dict, fps: float, start_frame: int, controls: Controls) -> dict:
-    """All passes; returns the intermediate results (for tests and the report)."""
+def run_passes(analysis: dict, fps: float, start_frame: int, controls: Controls, keep_blended: bool = True) -> dict:
+    """All passes; returns the intermediate results (for tests and the report; "blended", the values before the
+    constraints, is None unless ``keep_blended``)."""
     timed = timings.read(analysis)
-    plan = segments.plan(timed, timings.duration(analysis, timed), controls, fps)
+    plan = segments.plan(timed, timings.duration(analysis, timed), controls, fps, timings.long_pauses(analysis))
     n = int(math.ceil(plan.end_time * fps)) + 1
     frames = np.arange(start_frame, start_frame + n)
 
     scaled = functools.partial(_scaled, controls=controls)
-    units = [s.unit for s in plan.segments]
-    names = list(dict.fromkeys(units))
-    where = {u: k for k, u in enumerate(names)}
-    seg_targets = np.stack([scaled(u) for u in names])[[where[u] for u in units]]
-    values, cls_w = dominance.blend(plan.segments, frames, start_frame, fps, controls, seg_targets)
-    blended = values.copy()
+    values, cls_w = dominance.blend(plan.segments, frames, start_frame, fps, controls, scaled)
+    blended = values.copy() if keep_blended else None
     mandatory, hits = constraints.apply(values, cls_w, frames, start_frame, fps, timed, plan, controls, scaled)
     return {"timed": timed, "plan": plan, "frames": frames, "values": values, "blended": blended,
             "class_weights": cls_w, "mandatory": mandatory, "closure_frames": hits}
+
+
+FRAME_BLOCK = 1 << 15  # frames converted to Python lists at a time (bounds the temporaries)
+
+
+def _frame_list(frames: np.ndarray, cls_w: np.ndarray) -> list[dict]:
+    """[{"frame", "weights": ten class weights rounded to 3 decimals}], built a block at a time with shared float
+    objects (the same values as np.round(cls_w, 3).tolist(), at a fraction of the memory)."""
+    out: list[dict] = []
+    n_c = cls_w.shape[1]
+    for a in range(0, len(frames), FRAME_BLOCK):
+        flat = keys.rounded_floats(cls_w[a:a + FRAME_BLOCK].ravel(), 3, 1000)
+        out.extend({"frame": f, "weights": flat[k:k + n_c]}
+                   for f, k in zip(frames[a:a + FRAME_BLOCK].tolist(), range(0, len(flat), n_c)))
+    return out
 
 
 def _num(x: float):
@@ -71,21 +83,32 @@ def animate(analysis: dict, fps: float = 24.0, start_frame: int = 1, **controls)
 
 
 def _animate(analysis: dict, fps: float, start_frame: int, c: Controls) -> dict:
-    r = run_passes(analysis, fps, start_frame, c)
-    frames, values, mandatory = r["frames"], r["values"], r["mandatory"]
-    channels = dict(zip(targets.channels(), keys.all_channel_keys(frames, values, mandatory, c.tolerance)))
-    timed, dip = r["timed"], r["plan"].diphones
+    r = run_passes(analysis, fps, start_frame, c, keep_blended=False)
+    # each part of the result is built from what it needs, which is then let go: a long clip's per-segment
+    # objects and per-frame arrays do not stay alive next to the lists of the result (the peak is the result)
+    timed, plan = r.pop("timed"), r.pop("plan")
+    dip = plan.diphones
     # sound time -> frame, once per distinct time (phoneme boundaries repeat as diphone boundaries)
-    times = {t for p in timed for t in (p.start, p.end)} | {t for d in dip for t in d[2:]}
+    times = {t for p in timed for t in (p.start, p.end)} | {t for d in dip for t in d[2:]} \
+        | {t for g in plan.gaps for t in g[:2]}
     fr = {t: round(start_frame + t * fps, 3) for t in times}
+    del times
     phon = [{"symbol": p.symbol, "viseme": p.viseme, "start_frame": fr[p.start], "end_frame": fr[p.end]}
             for p in timed]
-    w = np.round(r["class_weights"], 3).tolist()
+    diphones = [{"from": a, "to": b, "start_frame": fr[s], "end_frame": fr[e]} for a, b, s, e in dip]
+    merged = [timed[i].symbol + f"@{fr[timed[i].start]}" for i in plan.merged]
+    pauses = [{"start_frame": fr[a], "end_frame": fr[b], "rest": rest} for a, b, rest in plan.gaps]
+    del timed, plan, dip, fr
+    frames = r["frames"]
+    frame_list = _frame_list(frames, r.pop("class_weights"))
+    channels = dict(zip(targets.channels(), keys.all_channel_keys(frames, r.pop("values"), r.pop("mandatory"),
+                                                                 c.tolerance)))
     return {
         "fps": _num(fps), "start_frame": start_frame, "channels": channels, "phonemes": phon,
-        "frames": [{"frame": f, "weights": row} for f, row in zip(frames.tolist(), w)],
+        "frames": frame_list,
         # extras (consumers ignore what they don't know)
-        "diphones": [{"from": a, "to": b, "start_frame": fr[s], "end_frame": fr[e]} for a, b, s, e in dip],
+        "diphones": diphones,
         "controls": c.as_dict(),
-        "merged": [timed[i].symbol + f"@{fr[timed[i].start]}" for i in r["plan"].merged],
+        "merged": merged,
+        "pauses": pauses,   # pauses between phonemes and whether they relax to rest (the report reads them)
     }

@@ -157,8 +157,7 @@ def apply(values, cls_w, frames, start_frame, fps, timed, plan, controls, scaled
     # the vowel's 0.23): filter once more, closing first so the fixed frames count as they are, and change only the
     # frames no constraint fixed.
     if w > 1:
-        settled = hold.opening(hold.closing(values, w), w)
-        np.copyto(values, settled, where=~mandatory & ~rest[:, None])
+        hold.settle(values, w, mandatory | rest[:, None])
     np.clip(values, 0.0, controls.intensity, out=values)
     return mandatory, hits
 

@@ -57,17 +57,21 @@ def params(symbol: str) -> np.ndarray:
     return out
 
 
-def blend(segs, frames: np.ndarray, start_frame: float, fps: float, controls, seg_targets: np.ndarray):
+def blend(segs, frames: np.ndarray, start_frame: float, fps: float, controls, target_of):
     """Per-frame channel values (n_frames, C) and ten-class weights (n_frames, 10).
 
-    ``segs``: list of Segment (mouth time), ``seg_targets``: (n_segs, C) scaled targets.
+    ``segs``: list of Segment (mouth time), ``target_of``: unit -> (C,) scaled target. Parameters and targets are
+    kept per distinct unit (a few dozen) and indexed per segment only inside a chunk, so a long clip holds no
+    (segments x channels) arrays.
     """
-    n_f, n_c = len(frames), seg_targets.shape[1]
-    t_f = (frames - start_frame) / fps
     units = [s.unit for s in segs]
     names = list(dict.fromkeys(units))
     where = {u: k for k, u in enumerate(names)}
-    P = np.stack([params(u) for u in names])[[where[u] for u in units]]   # (S, 4, C)
+    code = np.array([where[u] for u in units], dtype=np.int64)
+    T = np.stack([target_of(u) for u in names])                     # (U, C)
+    P = np.stack([params(u) for u in names])                         # (U, 4, C)
+    n_f, n_c = len(frames), T.shape[1]
+    t_f = (frames - start_frame) / fps
     alpha = P[:, 0]
     th_b, th_a = P[:, 1] * controls.theta_gain, P[:, 2] * controls.theta_gain
     cexp = P[:, 3]
@@ -79,10 +83,10 @@ def blend(segs, frames: np.ndarray, start_frame: float, fps: float, controls, se
     half = np.where(plateau, 0.5 * (end - start), 0.5 * CORE * (end - start))
     core_lo, core_hi = mid - half, mid + half
     # window: where exp(-theta d^c) >= EPS for the slowest channel
-    reach = (np.log(1 / EPS) / np.minimum(th_b, th_a).min(axis=1)) ** (1 / cexp.min(axis=1))
+    reach = ((np.log(1 / EPS) / np.minimum(th_b, th_a).min(axis=1)) ** (1 / cexp.min(axis=1)))[code]
     lo = np.clip(np.ceil((core_lo - reach) * fps + start_frame - frames[0]), 0, n_f).astype(np.int64)
     hi = np.clip(np.floor((core_hi + reach) * fps + start_frame - frames[0]) + 1, 0, n_f).astype(np.int64)
-    # channels whose (alpha, thetas, c) agree for every segment share one dominance column (usually the three
+    # channels whose (alpha, thetas, c) agree for every unit share one dominance column (usually the three
     # axes): the exponentials and the denominators are computed once per group, not once per channel
     sig = [P[:, :, j].tobytes() for j in range(n_c)]
     uniq = list(dict.fromkeys(sig))
@@ -92,29 +96,41 @@ def blend(segs, frames: np.ndarray, start_frame: float, fps: float, controls, se
     alpha, th_b, th_a, cexp = alpha[:, rep], th_b[:, rep], th_a[:, rep], cexp[:, rep]
     num = np.zeros((n_f, n_c))
     den_g = np.zeros((n_f, len(uniq)))
-    cls_w = np.zeros(n_f * 10)
+    cls_w = np.zeros((n_f, 10))
     vis = np.array([s.viseme for s in segs])
     all_c1 = bool(np.all(cexp == 1.0))
     for a in range(0, len(segs), CHUNK):
         b = min(a + CHUNK, len(segs))
         counts = np.maximum(hi[a:b] - lo[a:b], 0)
+        if not counts.any():
+            continue
+        # the chunk's frames only: segments are in time order, so the chunk covers a short span of frames and
+        # the bincounts below cost its span, not the whole clip (which made a long clip quadratic)
+        f_lo = int(lo[a:b][counts > 0].min())
+        f_hi = int(hi[a:b][counts > 0].max())
+        span = f_hi - f_lo
         seg = np.repeat(np.arange(a, b), counts)
         offs = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
         fi = lo[seg] + offs
         t = t_f[fi]
+        fi -= f_lo
+        u = code[seg]
         before = t < core_lo[seg]
         d = np.where(before, core_lo[seg] - t, np.maximum(t - core_hi[seg], 0.0))[:, None]
-        theta = np.where(before[:, None], th_b[seg], th_a[seg])
-        dc = d if all_c1 else d ** cexp[seg]
-        D = alpha[seg] * np.maximum(np.exp(-theta * dc) - EPS, 0.0)       # (pairs, groups)
-        tg = seg_targets[seg]
+        theta = np.where(before[:, None], th_b[u], th_a[u])
+        dc = d if all_c1 else d ** cexp[u]
+        D = alpha[u] * np.maximum(np.exp(-theta * dc) - EPS, 0.0)       # (pairs, groups)
+        tg = T[u]
+        num_c, den_c = num[f_lo:f_hi], den_g[f_lo:f_hi]
         for j in range(n_c):
-            num[:, j] += np.bincount(fi, weights=D[:, grp[j]] * tg[:, j], minlength=n_f)
+            num_c[:, j] += np.bincount(fi, weights=D[:, grp[j]] * tg[:, j], minlength=span)
         for g in range(len(uniq)):
-            den_g[:, g] += np.bincount(fi, weights=D[:, g], minlength=n_f)
-        cls_w += np.bincount(fi * 10 + vis[seg], weights=D @ gsize / n_c, minlength=n_f * 10)
-    den = den_g[:, grp]
-    values = num / np.maximum(den, 1e-300)
-    cls_w = cls_w.reshape(n_f, 10)
+            den_c[:, g] += np.bincount(fi, weights=D[:, g], minlength=span)
+        cls_w[f_lo:f_hi] += np.bincount(fi * 10 + vis[seg], weights=D @ gsize / n_c,
+                                        minlength=span * 10).reshape(span, 10)
+    np.maximum(den_g, 1e-300, out=den_g)
+    values = num
+    for j in range(n_c):  # in place, a column at a time: no (frames x channels) temporaries
+        values[:, j] /= den_g[:, grp[j]]
     cls_w /= np.maximum(cls_w.sum(axis=1, keepdims=True), 1e-300)
     return values, cls_w

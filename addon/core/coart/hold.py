@@ -15,6 +15,8 @@ import math
 
 import numpy as np
 
+WHOLE = 1 << 14  # frames up to which all channels are filtered at once (fewer calls); longer clips column by column
+
 
 def frames_for(min_hold: float, fps: float) -> int:
     """Window of the filter in whole frames (1 = off): min_hold x fps rounded, halves down (2 frames at 23.976 to
@@ -53,4 +55,20 @@ def apply(values: np.ndarray, w: int) -> None:
     """Filter every channel of ``values`` (frames, C) in place."""
     if w <= 1 or len(values) < 2:
         return
-    values[:] = closing(opening(values, w), w)
+    if len(values) <= WHOLE:
+        values[:] = closing(opening(values, w), w)
+        return
+    for j in range(values.shape[1]):  # a channel at a time: the filter's padded copies stay one column long
+        values[:, j] = closing(opening(values[:, j], w), w)
+
+
+def settle(values: np.ndarray, w: int, fixed: np.ndarray) -> None:
+    """Closing then opening of every channel, in place, only where ``fixed`` (frames, C) is False."""
+    if w <= 1 or len(values) < 2:
+        return
+    if len(values) <= WHOLE:
+        np.copyto(values, opening(closing(values, w), w), where=~fixed)
+        return
+    for j in range(values.shape[1]):
+        col = values[:, j]
+        np.copyto(col, opening(closing(col, w), w), where=~fixed[:, j])

@@ -22,6 +22,8 @@ clip goes in batches of about BLOCK samples (whole channels), which keeps the ar
 """
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 DECIMALS = 4
@@ -237,25 +239,46 @@ def simplify(y: np.ndarray, mandatory: np.ndarray, tolerance: float) -> np.ndarr
     return np.flatnonzero(simplify_all(np.asarray(y, float)[None], np.asarray(mandatory)[None], tolerance)[0])
 
 
+@functools.lru_cache(maxsize=8)
+def float_table(decimals: int, top: int) -> tuple:
+    """k / 10**decimals for k = 0..top: exactly what np.round(x, decimals) returns for k = rint(x * 10**decimals),
+    as shared float objects (a long clip has millions of keys but only a few thousand distinct rounded values)."""
+    return tuple((np.arange(top + 1) / 10.0 ** decimals).tolist())
+
+
+def rounded_floats(y: np.ndarray, decimals: int, top: int) -> list:
+    """np.round(y, decimals).tolist() for 1-D ``y`` in [0, top / 10**decimals], with shared float objects."""
+    codes = np.rint(np.asarray(y, float) * 10.0 ** decimals).astype(np.int64)
+    if len(codes) and (codes.min() < 0 or codes.max() > top):   # outside the table: plain floats
+        return np.round(y, decimals).tolist()
+    return list(map(float_table(decimals, top).__getitem__, codes.tolist()))
+
+
 def all_channel_keys(frames: np.ndarray, values: np.ndarray, mandatory: np.ndarray,
                      tolerance: float) -> list[list[list[float]]]:
     """Keys of every channel of ``values`` (n_frames, C): per channel a list of [frame, value] pairs."""
-    y = np.round(np.asarray(values, float).T, DECIMALS)           # (C, n)
-    mand = np.asarray(mandatory, bool).T
-    c, n = y.shape
+    values = np.asarray(values)
+    mand = np.asarray(mandatory, bool)
+    n, c = values.shape
+    if n == 0:
+        return [[] for _ in range(c)]
+    fr_obj = np.asarray(frames, float).tolist()   # one float object per frame, shared by every channel's keys
+    top = 2 * 10 ** DECIMALS                      # values lie in [0, intensity <= 2]
     out: list = [None] * c
-    const = (y == y[:, :1]).all(axis=1) if n else np.ones(c, bool)
-    fr = np.asarray(frames, float)
-    for j in np.flatnonzero(const).tolist():       # flat channel: its two end keys (one for a 1-frame clip)
-        ends = [0, n - 1] if n > 1 else [0]
-        out[j] = [[float(fr[i]), float(y[j, 0])] for i in ends] if n else []
-    live = np.flatnonzero(~const)
-    per = max(1, BLOCK // n)          # channels simplified together: few numpy calls, arrays that stay in cache
-    for a in range(0, len(live), per):
-        block = live[a:a + per]
-        keep = simplify_all(y[block], mand[block], tolerance)
-        for j, row, kp in zip(block.tolist(), y[block], keep):
-            out[j] = np.stack([fr[kp], row[kp]], axis=1).tolist()
+    per = max(1, BLOCK // n)    # channels simplified together: few numpy calls, arrays that stay in cache
+    for a in range(0, c, per):
+        cols = np.arange(a, min(a + per, c))
+        y = np.round(np.asarray(values[:, cols], float).T, DECIMALS)   # (block, n): rounded a block at a time
+        const = (y == y[:, :1]).all(axis=1)
+        keep = np.zeros(y.shape, dtype=bool)
+        keep[const, 0] = keep[const, -1] = True   # flat channel: its two end keys (one for a 1-frame clip)
+        live = np.flatnonzero(~const)
+        if len(live):
+            keep[live] = simplify_all(y[live], mand[:, cols[live]].T, tolerance)
+        for row, kp, j in zip(y, keep, cols.tolist()):
+            idx = np.flatnonzero(kp)
+            out[j] = list(map(list, zip(map(fr_obj.__getitem__, idx.tolist()),
+                                        rounded_floats(row[idx], DECIMALS, top))))
     return out
 
 

@@ -19,7 +19,7 @@ import math
 import numpy as np
 
 from ..errors import LafalInputError
-from . import constraints, contacts, hold, keys, targets, timings
+from . import constraints, contacts, hold, keys, segments, targets, timings
 from .controls import Controls, make_controls
 
 SWING = 0.1     # a change smaller than this (times intensity) is not a shape
@@ -116,6 +116,18 @@ def designed_frames(ph, rl, w: int) -> set[int]:
     return out
 
 
+def _rest_rule(animation, analysis, c, fps, start_frame):
+    """(start frame, end frame) of a pause -> should it be at rest? The animation's own "pauses" say so when it has
+    them; otherwise the rule of the segments pass (length, and the sentence pauses of the analysis if given)."""
+    marked = animation.get("pauses")
+    if isinstance(marked, list) and marked and analysis is None:
+        spans = sorted((float(p["start_frame"]), float(p["end_frame"])) for p in marked
+                       if isinstance(p, dict) and p.get("rest") is True)
+        return lambda a, b: any(sa - 1e-3 <= 0.5 * (a + b) <= sb + 1e-3 for sa, sb in spans)
+    longs = [(start_frame + x * fps, start_frame + y * fps) for x, y in timings.long_pauses(analysis or {})]
+    return lambda a, b: segments.rests((b - a) / fps, any(x < b - 1e-6 and y > a + 1e-6 for x, y in longs), c)
+
+
 def report(animation: dict, analysis: dict | None = None) -> dict:
     if not isinstance(animation, dict):
         raise LafalInputError("The animation must be a JSON object (the output of animate).")
@@ -171,11 +183,12 @@ def report(animation: dict, analysis: dict | None = None) -> dict:
     fi, cj = np.unravel_index(int(np.argmax(d)), d.shape)
     rest = np.all(V <= 1e-3, axis=1)
     long_p, long_ok, short_p, short_ok = 0, 0, 0, 0
+    should_rest = _rest_rule(animation, analysis, c, fps, start_frame)
     for (_, _, _, e0), (_, _, s1, _) in zip(ph, ph[1:]):
         if s1 - e0 <= 1e-6:
             continue
         inside = (frames > e0) & (frames < s1)
-        if (s1 - e0) / fps > c.rest_pause:
+        if should_rest(e0, s1):
             long_p += 1
             long_ok += bool(rest[inside].any())
         else:

@@ -3,7 +3,8 @@
 * the mouth leads the sound by ``controls.anticipation`` (every segment is shifted earlier);
 * diphthongs au/ai/oi glide between their two vowels (two halves);
 * pauses longer than ``rest_pause`` become rest segments (relaxed by the constraints pass), shorter ones hold the
-  previous shape; the animation starts and ends at rest;
+  previous shape; a pause the analysis marks ``"strength": "long"`` (a full stop, ! or ?) rests from LONG_REST on
+  (the guide voice's sentence pause is ~0.30 s, shorter than rest_pause); the animation starts and ends at rest;
 * segments shorter than ``min_hold`` borrow time from longer neighbours (moving a p/b/m/f/v in between over whole),
   and if they stay shorter than half of it, are merged into the neighbour with the closest shape (never a bilabial
   or labiodental, which must stay visible); the hold pass (coart/hold.py) then keeps every visible shape on screen
@@ -24,6 +25,23 @@ from .timings import SIL, Timed
 DIPHTHONGS = {"au": ("a", "u"), "ai": ("a", "i"), "oi": ("o", "i")}
 CONSTRAINED = {2: "closure", 8: "labiodental"}
 TAIL = 0.4  # seconds of rest after the last phoneme
+# A sentence pause rests from this length on. The constraints pass ramps into and out of a rest over a third of the
+# pause each (at most RELAX = 0.12 s), so 0.2 s keeps 0.067 s fully at rest: at least one whole frame at rest at
+# 15 fps and above. Shorter sentence pauses only happen at fast rates, where relaxing and reopening within
+# 0.2 s reads as a twitch; the guide voice's ~0.30 s pause (and analyze's 0.5 s) clear it with room to spare.
+LONG_REST = 0.2
+
+
+def rests(gap: float, long: bool, controls) -> bool:
+    """Does a pause of ``gap`` seconds relax to rest? (``long``: the analysis marks it a sentence pause.)"""
+    return gap > controls.rest_pause or (long and gap >= LONG_REST - 1e-9)
+
+
+def _overlaps(spans, k: int, a: float, b: float) -> tuple[bool, int]:
+    """Does a span of the sorted ``spans`` (from index k on) overlap the gap (a, b)? Returns (answer, new k)."""
+    while k < len(spans) and spans[k][1] <= a + 1e-6:
+        k += 1
+    return k < len(spans) and spans[k][0] < b - 1e-6, k
 
 
 @dataclass
@@ -52,6 +70,7 @@ class Plan:
     diphones: list[tuple[str, str, float, float]]  # (from, to, start, end) sound time
     end_time: float                     # sound time of the last frame
     merged: list[int] = field(default_factory=list)  # phoneme indices merged into a neighbour
+    gaps: list[tuple[float, float, bool]] = field(default_factory=list)  # pauses between phonemes: (s, e, rests)
 
 
 def _phone_segments(i: int, p: Timed, lead: float) -> list[Segment]:
@@ -72,8 +91,10 @@ def min_hold_seconds(controls, fps: float | None) -> float:
     return max(m, hold.frames_for(m, fps) / fps)
 
 
-def plan(timed: list[Timed], total: float, controls, fps: float | None = None) -> Plan:
+def plan(timed: list[Timed], total: float, controls, fps: float | None = None, long_pauses=()) -> Plan:
+    """``long_pauses``: sorted sound intervals of the sentence pauses (timings.long_pauses)."""
     lead = controls.anticipation
+    gaps, k_long = [], 0
     segs: list[Segment] = []
     pauses, held = [], []
     seq = [SIL]  # phoneme sequence with the silences that show, for diphones
@@ -85,7 +106,11 @@ def plan(timed: list[Timed], total: float, controls, fps: float | None = None) -
     for i, p in enumerate(timed):
         if i:
             gap = p.start - timed[i - 1].end
-            if gap > controls.rest_pause:
+            is_long, k_long = _overlaps(long_pauses, k_long, timed[i - 1].end, p.start)
+            rest = rests(gap, is_long, controls)
+            if gap > 1e-6:
+                gaps.append((timed[i - 1].end, p.start, rest))
+            if rest:
                 segs.append(Segment(timed[i - 1].end - lead, p.start - lead, SIL, "rest", 0))
                 pauses.append((timed[i - 1].end, p.start))
                 seq.append(SIL)
@@ -104,7 +129,7 @@ def plan(timed: list[Timed], total: float, controls, fps: float | None = None) -
     seq_t.append((timed[-1].end, end_time))
     diphones = [(seq[k], seq[k + 1], seq_t[k][0], seq_t[k][1]) for k in range(len(seq) - 1)]
     merged = _enforce_min_hold(segs, min_hold_seconds(controls, fps))
-    return Plan(segs, pauses, held, diphones, end_time, merged)
+    return Plan(segs, pauses, held, diphones, end_time, merged, gaps)
 
 
 @functools.lru_cache(maxsize=None)

@@ -77,3 +77,16 @@ def duration(analysis: dict, timed: list[Timed]) -> float:
     if isinstance(d, (int, float)) and not isinstance(d, bool) and math.isfinite(d):
         return max(float(d), timed[-1].end)
     return timed[-1].end
+
+
+def long_pauses(analysis: dict) -> list[tuple[float, float]]:
+    """Sound intervals of the pauses marked ``"strength": "long"`` (sentence ends; analyze and retime set it), in
+    order. Pauses without a strength, or malformed ones, are left to the duration rule."""
+    out = []
+    pauses = analysis.get("pauses") if isinstance(analysis, dict) else None
+    for p in pauses if isinstance(pauses, list) else []:
+        if isinstance(p, dict) and p.get("strength") == "long":
+            a, b = p.get("start"), p.get("end")
+            if all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in (a, b)):
+                out.append((float(a), float(b)))
+    return sorted(out)
