@@ -21,13 +21,12 @@ from addon.core.analyze import analyze  # noqa: E402
 from addon.core.coart import animate, make_controls, run_passes  # noqa: E402
 from addon.core.coart import dominance, targets  # noqa: E402
 
-SENTENCES = Path("/work/shared/data/table5_sentences.txt")
-FALLBACK = ["hari minggu kami sekeluarga akan pergi memancing", "ibu membuatkan susu buat adik setiap pagi dan malam"]
+TABLE5 = Path(__file__).resolve().parents[1] / "tests" / "data" / "table5_sentences.txt"   # the paper's Table 5
+TEXTS = [t for t in TABLE5.read_text(encoding="utf-8").splitlines() if t.strip() and not t.startswith("#")]
 
 
 def hour_analysis(words_wanted: int = 9000, pause: float = 0.5) -> dict:
-    texts = SENTENCES.read_text(encoding="utf-8").split("\n") if SENTENCES.exists() else FALLBACK
-    parts = [analyze(t.strip()) for t in texts if t.strip()]
+    parts = [analyze(t) for t in TEXTS]
     words, t0, n = [], 0.0, 0
     while n < words_wanted:
         for a in parts:
@@ -71,7 +70,7 @@ def linear_check(copies: int = 17, factor: int = 10, fps: float = 24.0) -> None:
     against ``factor`` times as much: animate's time ratio (linear = ~factor) and peak traced memory (the
     ANIMATION dict included)."""
     import tracemalloc
-    base = SENTENCES.read_text(encoding="utf-8").replace("\n", ". ") if SENTENCES.exists() else ". ".join(FALLBACK)
+    base = ". ".join(TEXTS)
     res = []
     for k in (copies, copies * factor):
         an = analyze(base * k)
@@ -108,7 +107,7 @@ def main() -> int:
     print(f"naive per-frame Python loop: {el_naive:.1f} s estimated for the hour (measured on {sample:g} s)")
     print(f"ratio naive / animate: {el_naive / el:.0f}x")
     # 1,000 short lines, one sentence each
-    texts = [t.strip() for t in SENTENCES.read_text(encoding="utf-8").split("\n")] if SENTENCES.exists() else FALLBACK
+    texts = TEXTS
     lines = [analyze(t) for t in texts if t]
     n_lines = 1000
     t0 = time.perf_counter()

@@ -17,9 +17,8 @@ from addon.core.coart.synth import analysis_from_phonemes
 EXAMPLES = int(os.environ.get("LAFAL_HYPOTHESIS_EXAMPLES", 60))  # raise it for a longer search
 
 FPS = (23.976, 24.0, 25.0, 30.0, 60.0)
-SENTENCES = [s for s in Path("/work/shared/data/table5_sentences.txt").read_text().splitlines() if s.strip()] \
-    if Path("/work/shared/data/table5_sentences.txt").exists() else [
-        "hari minggu kami sekeluarga akan pergi memancing", "ibu membuatkan susu buat adik setiap pagi dan malam"]
+TABLE5 = Path(__file__).resolve().parents[1] / "data" / "table5_sentences.txt"   # the paper's ten sentences
+SENTENCES = [s for s in TABLE5.read_text(encoding="utf-8").splitlines() if s.strip() and not s.startswith("#")]
 EXTRA = ["fakta video favorit", "saya membaca buku", "sampai jumpa"]
 ANALYSES = {s: analyze(s) for s in SENTENCES + EXTRA}
 
