@@ -15,12 +15,7 @@ def build_parser() -> argparse.ArgumentParser:
                                      description="Lafal: Indonesian text to timed phonemes, visemes and lip-sync curves.")
     sub = parser.add_subparsers(dest="command", required=True)
     for name in COMMANDS:
-        try:
-            mod = importlib.import_module(f".commands.{name}", __package__)
-        except ModuleNotFoundError as exc:
-            if exc.name and exc.name.endswith(f"commands.{name}"):
-                continue  # command not built yet
-            raise
+        mod = importlib.import_module(f".commands.{name}", __package__)
         p = sub.add_parser(name, help=(mod.__doc__ or "").strip().splitlines()[0])
         mod.add_arguments(p)
         p.set_defaults(_run=mod.run)
