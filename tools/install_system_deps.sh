@@ -7,6 +7,8 @@ libglvnd0 libbsd0 libuuid1 libegl1 libegl-mesa0 libgl1-mesa-dri libxcb-dri3-0"
 command -v apt-get >/dev/null 2>&1 || { echo "no apt-get: install the X11/GL/EGL client libraries bpy needs yourself"; exit 0; }
 missing=""
 for p in $PKGS; do dpkg -s "$p" >/dev/null 2>&1 || missing="$missing $p"; done
+# Debian's own python3 needs python3-venv for `python3 -m venv` (pyenv and python.org builds have it)
+"${PYTHON:-python3}" -c "import ensurepip" >/dev/null 2>&1 || missing="$missing python3-venv"
 [ -z "$missing" ] && exit 0
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then
