@@ -248,6 +248,12 @@ def main(argv=None) -> int:
     except (BadInput, LafalError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:   # a folder that cannot be made, a disk that is full
+        print(f"error: {exc.strerror or exc}: {exc.filename or ''}".rstrip(": "), file=sys.stderr)
+        return 2
+    except RuntimeError as exc:   # Blender refused to save or render; its message is one line
+        print(f"error: {str(exc).strip().splitlines()[-1]}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

@@ -66,11 +66,6 @@ def strips(sequence_editor):
     return coll if coll is not None else sequence_editor.sequences
 
 
-def all_strips(sequence_editor):
-    coll = getattr(sequence_editor, "strips_all", None)
-    return coll if coll is not None else sequence_editor.sequences_all
-
-
 # --- render --------------------------------------------------------------------------------------------------------
 
 def _engine_ok(scene, ident: str) -> bool:

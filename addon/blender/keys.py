@@ -191,15 +191,6 @@ def clear_line(key, line_id: str, sync: bool = True) -> bool:
     return found
 
 
-def clear_all(key) -> int:
-    ad = key.animation_data
-    n = 0
-    for t in _lafal_tracks(ad):
-        n += t.name != REST
-        _remove_track(ad, t)
-    return n
-
-
 def user_overlap(key, curves: dict) -> list[str]:
     """Shape keys Lafal is about to drive that the Key's own (user) action also keys: the user's keys win there."""
     ad = key.animation_data

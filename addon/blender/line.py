@@ -64,14 +64,6 @@ def mapped_rows(obj, rows) -> list[tuple[str, str, float]]:
     return ok
 
 
-def _audio_module():
-    try:
-        from ..core import audio
-    except ImportError:
-        return None
-    return audio if hasattr(audio, "speak") and hasattr(audio, "align") else None
-
-
 def guide_voice_name(req: LineRequest) -> str:
     """A file name of its own for the line's guide voice: the readable id plus a hash of everything that makes
     the sound (id, text, voice, pitch, rate, lexicon), so two lines, two shots or two .blend files writing into
@@ -81,10 +73,6 @@ def guide_voice_name(req: LineRequest) -> str:
     return f"lafal_{safe}_{hashlib.sha1(key.encode('utf-8')).hexdigest()[:10]}.wav"
 
 
-def audio_available() -> bool:
-    return _audio_module() is not None
-
-
 def _animate(analysis, fps, start_frame, controls):
     from ..core import coart
     kw = {k: v for k, v in controls.items() if v is not None}
@@ -92,7 +80,7 @@ def _animate(analysis, fps, start_frame, controls):
 
 
 def plan(req: LineRequest, fps: float) -> Plan:
-    from ..core import analyze
+    from ..core import analyze, audio
     text = (req.text or "").strip()
     if not text:
         raise LafalInputError("The dialogue text is empty; type the line to lip-sync.")
@@ -108,28 +96,16 @@ def plan(req: LineRequest, fps: float) -> Plan:
         path = os.path.abspath(req.audio)
         if not os.path.isfile(path):
             raise LafalAudioError(f"The recording {req.audio} does not exist.")
-        audio = _audio_module()
-        if audio is not None:
-            analysis = audio.align(path, analyze.analyze(text, lexicon=lexicon))
-            warnings += list(analysis.get("warnings") or [])
-        else:
-            analysis = analyze.analyze(text, rate=req.rate, lexicon=lexicon)
-            warnings.append("Audio alignment is not available in this build: timings come from the text.")
+        analysis = audio.align(path, analyze.analyze(text, lexicon=lexicon))
         sound_path = path
     elif req.guide_voice:
-        audio = _audio_module()
-        if audio is None:
-            analysis = analyze.analyze(text, rate=req.rate, lexicon=lexicon)
-            warnings.append("The guide voice is not available in this build: no sound strip.")
-        else:
-            out_dir = req.audio_dir or os.getcwd()
-            os.makedirs(out_dir, exist_ok=True)
-            sound_path = os.path.join(out_dir, guide_voice_name(req))
-            kw = {"rate": req.rate, "voice": req.voice}
-            if req.pitch is not None:
-                kw["pitch"] = int(round(req.pitch))
-            analysis = audio.speak(analyze.analyze(text, rate=req.rate, lexicon=lexicon), sound_path, **kw)
-            info.append(f"Guide voice written to {sound_path}.")
+        # speak() creates the folder and turns a failure into one LafalAudioError sentence
+        sound_path = os.path.join(req.audio_dir or os.getcwd(), guide_voice_name(req))
+        kw = {"rate": req.rate, "voice": req.voice}
+        if req.pitch is not None:
+            kw["pitch"] = int(round(req.pitch))
+        analysis = audio.speak(analyze.analyze(text, rate=req.rate, lexicon=lexicon), sound_path, **kw)
+        info.append(f"Guide voice written to {sound_path}.")
     else:
         analysis = analyze.analyze(text, rate=req.rate, lexicon=lexicon)
         info.append("No recording and no guide voice: keys only, no sound strip.")
@@ -226,5 +202,5 @@ def clear(scene, obj, line_id: str | None = None) -> int:
     return n
 
 
-__all__ = ["LineRequest", "Plan", "validate_target", "mapped_rows", "plan", "plan_lines", "write", "clear", "audio_available",
+__all__ = ["LineRequest", "Plan", "validate_target", "mapped_rows", "plan", "plan_lines", "write", "clear",
            "LafalError"]

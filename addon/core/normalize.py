@@ -34,7 +34,7 @@ class Normalized:
     warnings: list[str]
 
 
-VOWELS = frozenset("aeiouéèêë")
+VOWELS = rules.VOWELS
 _WORD_OK = re.compile(r"[a-zéèêë]+(?:-[a-zéèêë]+)*")
 _LONG = frozenset(".!?…。！？")
 _MAX_NAMED = 20               # unspeakable characters named in the warning

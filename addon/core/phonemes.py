@@ -33,11 +33,6 @@ def inventory() -> dict[str, Phoneme]:
     return out
 
 
-@functools.lru_cache(maxsize=None)
-def viseme_classes() -> tuple[dict[str, str], ...]:
-    return tables.load("visemes")
-
-
 def viseme_of(symbol: str) -> int:
     return inventory()[symbol].viseme
 

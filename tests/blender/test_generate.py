@@ -123,16 +123,10 @@ def test_user_keys_on_a_driven_channel_are_kept_and_reported(face):
 
 
 def _recording(path):
-    """A speech recording of 'ayah membaca koran': the guide voice when it exists, else a tone."""
+    """A speech recording of 'ayah membaca koran' (the male guide voice)."""
     import soundfile as sf
-    from addon.blender import line
-    if line.audio_available():
-        from addon.core import audio
-        audio.speak("ayah membaca koran", str(path), voice="male")
-    else:
-        sr = 48000
-        t = np.arange(int(sr * 1.5)) / sr
-        sf.write(path, 0.2 * np.sin(2 * np.pi * 220 * t), sr)
+    from addon.core import audio
+    audio.speak("ayah membaca koran", str(path), voice="male")
     return sf.info(str(path)).duration
 
 

@@ -61,7 +61,6 @@ class _Engine:
         self.sample_rate = 0
         self._chunks: list[np.ndarray] = []
         self._events: list[PhonemeEvent] = []
-        self._pos = 0
         self._cb = _CALLBACK(self._callback)   # keep a reference: ctypes must not collect it
 
     def _init(self) -> None:
@@ -101,10 +100,8 @@ class _Engine:
                 break
             if ev.type == EVENT_PHONEME:
                 name = ev.id.string.decode("utf-8", "replace")
-                self._events.append(PhonemeEvent(name, self._pos + 0 if False else ev.sample))
+                self._events.append(PhonemeEvent(name, ev.sample))
             i += 1
-        if numsamples > 0:
-            self._pos += numsamples
         return 0
 
     def synth(self, text: str, voice: str, wpm: int, pitch: int, phonemes: bool = True) -> Synthesis:
@@ -116,7 +113,7 @@ class _Engine:
                 raise LafalAudioError(f"The guide voice '{voice}' is not available in espeak-ng.")
             lib.espeak_SetParameter(PARAM_RATE, int(min(max(wpm, 80), 450)), 0)
             lib.espeak_SetParameter(PARAM_PITCH, int(min(max(pitch, 0), 99)), 0)
-            self._chunks, self._events, self._pos = [], [], 0
+            self._chunks, self._events = [], []
             buf = text.encode("utf-8") + b"\0"
             flags = CHARS_UTF8 | (PHONEMES if phonemes else 0)
             err = lib.espeak_Synth(buf, len(buf), 0, 1, 0, flags, None, None)

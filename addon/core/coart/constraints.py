@@ -38,17 +38,6 @@ def rules() -> dict[int, tuple[str, list[tuple[int, str]]]]:
     return out
 
 
-def apply_rule(values: np.ndarray, target: np.ndarray, rule_list) -> None:
-    """Force ``values`` (frames, C) in place to satisfy ``rule_list`` against ``target`` (C,)."""
-    for j, rule in rule_list:
-        if rule == "at_most":
-            np.minimum(values[:, j], target[j], out=values[:, j])
-        elif rule == "at_least":
-            np.maximum(values[:, j], target[j], out=values[:, j])
-        else:
-            values[:, j] = target[j]
-
-
 def satisfied(values: np.ndarray, target: np.ndarray, rule_list, tol: float) -> np.ndarray:
     """Per frame: does every rule hold within ``tol``? (values (frames, C))."""
     ok = np.ones(len(values), dtype=bool)

@@ -281,7 +281,3 @@ def all_channel_keys(frames: np.ndarray, values: np.ndarray, mandatory: np.ndarr
                                         rounded_floats(row[idx], DECIMALS, top))))
     return out
 
-
-def channel_keys(frames: np.ndarray, values: np.ndarray, mandatory: np.ndarray, tolerance: float) -> list[list[float]]:
-    """Keys of one channel (1-D ``values``)."""
-    return all_channel_keys(frames, np.asarray(values)[:, None], np.asarray(mandatory)[:, None], tolerance)[0]

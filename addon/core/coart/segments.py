@@ -20,9 +20,9 @@ import numpy as np
 
 from .. import phonemes
 from . import hold, targets
+from .contacts import DIPHTHONGS
 from .timings import SIL, Timed
 
-DIPHTHONGS = {"au": ("a", "u"), "ai": ("a", "i"), "oi": ("o", "i")}
 CONSTRAINED = {2: "closure", 8: "labiodental"}
 TAIL = 0.4  # seconds of rest after the last phoneme
 # A sentence pause rests from this length on. The constraints pass ramps into and out of a rest over a third of the
