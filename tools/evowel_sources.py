@@ -36,6 +36,14 @@ def _read(wheel: str | Path, member: str) -> str:
         return zf.read(member).decode("utf-8")
 
 
+def _unusable(word: str, skipped: dict[str, int]) -> bool:
+    """Count and report entries that are not one plain word with an e (both sources skip the same ones)."""
+    reason = "not a single word" if not WORD_RE.match(word) else "no e" if "e" not in word else None
+    if reason:
+        skipped[reason] += 1
+    return reason is not None
+
+
 def wikidepia(wheel: str | Path) -> tuple[dict[str, str], dict[str, int]]:
     """word -> respelling from dict.json; plus counts of skipped entries by reason."""
     raw = json.loads(_read(wheel, WIKIDEPIA_DICT))
@@ -43,11 +51,7 @@ def wikidepia(wheel: str | Path) -> tuple[dict[str, str], dict[str, int]]:
     skipped = {"not a single word": 0, "no e": 0, "unaligned": 0}
     for key, value in sorted(raw.items()):
         word = key.strip().lower()
-        if not WORD_RE.match(word):
-            skipped["not a single word"] += 1
-            continue
-        if "e" not in word:
-            skipped["no e"] += 1
+        if _unusable(word, skipped):
             continue
         val = value.strip().lower()
         if len(val) != len(word):
@@ -101,11 +105,7 @@ def bookbot(wheel: str | Path) -> tuple[dict[str, str], dict[str, int]]:
             continue
         word, ipa = line.split("\t")[:2]
         word = word.strip().lower()
-        if not WORD_RE.match(word):
-            skipped["not a single word"] += 1
-            continue
-        if "e" not in word:
-            skipped["no e"] += 1
+        if _unusable(word, skipped):
             continue
         resp = ipa_to_respelling(word, ipa)
         if resp is None:

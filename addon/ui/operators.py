@@ -10,9 +10,13 @@ from ..core.errors import LafalError
 
 
 
+def _has_settings(context) -> bool:
+    return context.scene is not None and hasattr(context.scene, "lafal")
+
+
 def _poll_target(cls, context) -> bool:
     """Poll of the operators that need a usable target; says why when it is not."""
-    if context.scene is None or not hasattr(context.scene, "lafal"):
+    if not _has_settings(context):
         return False
     problem = _target_problem(context)
     if problem:
@@ -134,7 +138,7 @@ class LAFAL_OT_clear(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        if context.scene is None or not hasattr(context.scene, "lafal"):
+        if not _has_settings(context):
             return False
         obj = _settings(context).resolved_target(context)
         if obj is None:
@@ -160,7 +164,7 @@ class LAFAL_OT_add_face(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        if context.scene is None or not hasattr(context.scene, "lafal"):
+        if not _has_settings(context):
             return False
         if not face.available():
             cls.poll_message_set("The bundled face (assets/face.blend) is missing from this installation.")
