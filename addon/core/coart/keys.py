@@ -32,6 +32,7 @@ EXACT = 0.5 * 10 ** -DECIMALS
 BLOCK = 1 << 16  # samples per batch of channels (a long clip goes channel by channel)
 HANDLE = 2.5614  # Blender: an auto handle reaches 1/2.5614 of its interval in x (BKE_nurb_handle_calc)
 RATIO = 5.0      # ... but no longer than 5 x the handle on the other side
+SMALL = 512      # samples (frames x channels) up to which plain Python floats beat numpy (benchmarks/bench_plan.py)
 
 
 def turning_points(y: np.ndarray) -> np.ndarray:
@@ -264,6 +265,10 @@ def all_channel_keys(frames: np.ndarray, values: np.ndarray, mandatory: np.ndarr
         return [[] for _ in range(c)]
     fr_obj = np.asarray(frames, float).tolist()   # one float object per frame, shared by every channel's keys
     top = 2 * 10 ** DECIMALS                      # values lie in [0, intensity <= 2]
+    if n * c <= SMALL:
+        out = _small_channel_keys(fr_obj, values, mand, tolerance, top)
+        if out is not None:
+            return out
     out: list = [None] * c
     per = max(1, BLOCK // n)    # channels simplified together: few numpy calls, arrays that stay in cache
     for a in range(0, c, per):
@@ -281,3 +286,26 @@ def all_channel_keys(frames: np.ndarray, values: np.ndarray, mandatory: np.ndarr
                                         rounded_floats(row[idx], DECIMALS, top))))
     return out
 
+
+
+def _small_channel_keys(fr_obj: list, values: np.ndarray, mand: np.ndarray, tolerance: float, top: int):
+    """all_channel_keys for a short clip through smallkeys.simplify_channel (the same keys, a few numpy calls in
+    all); None when some value lies outside the shared-float table (the general path handles that)."""
+    from .smallkeys import simplify_channel
+    n = len(fr_obj)
+    y = np.round(np.asarray(values, float).T, DECIMALS)
+    codes = np.rint(y * 10.0 ** DECIMALS).astype(np.int64)
+    if codes.min() < 0 or codes.max() > top:
+        return None
+    table = float_table(DECIMALS, top)
+    out = []
+    for row, code, mk in zip(y.tolist(), codes.tolist(), mand.T.tolist()):
+        first = row[0]
+        if all(v == first for v in row):
+            idx = [0, n - 1] if n > 1 else [0]      # flat channel: its two end keys (one for a 1-frame clip)
+        elif n < 3:
+            idx = range(n)
+        else:
+            idx = simplify_channel(row, mk, tolerance)
+        out.append([[fr_obj[i], table[code[i]]] for i in idx])
+    return out

@@ -1,0 +1,147 @@
+"""Per-line planning cost of the core (issue 9.11): analyze + animate(frames="none") for a 1-word line, a Table-5
+sentence (8 words) and a 96-word line, then lines per second over 1,000 distinct short lines (1-8-word pieces of
+the Table-5 sentences).
+
+The baseline runs in the same process: the committed ``addon/`` of BASE (the commit before the speed work, or
+``--base REV``) is extracted with ``git archive`` into a temporary folder and imported as a second package, and
+each measurement alternates baseline and current code. Times are the best of several rounds, CPU time
+(time.process_time) and wall time both: this machine is shared, so read the ratios rather than the absolute
+figures. Also checks that both give the same JSON for every line measured.
+
+Run: python benchmarks/bench_plan.py [--base REV] [--lines 1000] [--no-base]
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import io
+import json
+import os
+import random
+import subprocess
+import sys
+import tarfile
+import tempfile
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, ROOT)
+
+from addon.core import analyze as cur_analyze  # noqa: E402
+from addon.core import coart as cur_coart  # noqa: E402
+
+BASE = "d05455e"   # the last commit before the planning-speed work (issue 9.11)
+TABLE5 = os.path.join(ROOT, "tests", "data", "table5_sentences.txt")
+SENTENCE = "aku mendapat kiriman kado ulang tahun dari ibu"
+LONG = " ".join(["saya makan nasi goreng di rumah makan padang"] * 12)   # 96 words
+
+
+def load_base(rev: str, tmp: str):
+    """(analyze module, coart package) of ``addon/core`` at git revision ``rev``, imported as ``lafal_base``."""
+    blob = subprocess.run(["git", "-C", ROOT, "archive", rev, "addon/core"], check=True,
+                          capture_output=True).stdout
+    with tarfile.open(fileobj=io.BytesIO(blob)) as tar:
+        tar.extractall(tmp)
+    os.rename(os.path.join(tmp, "addon", "core"), os.path.join(tmp, "lafal_base"))
+    sys.path.insert(0, tmp)
+    return importlib.import_module("lafal_base.analyze"), importlib.import_module("lafal_base.coart")
+
+
+def plan(mods, text):
+    analyze, coart = mods
+    return coart.animate(analyze.analyze(text), fps=24, frames="none")
+
+
+def best_of(fn, rounds=5, min_time=0.2):
+    """Best per-call (cpu ms, wall ms) over ``rounds`` rounds of enough calls to take ``min_time``."""
+    fn()
+    n, t0 = 0, time.perf_counter()
+    while time.perf_counter() - t0 < min_time / 4:
+        fn()
+        n += 1
+    n = max(1, n * 4 // rounds)
+    cpu = wall = float("inf")
+    for _ in range(rounds):
+        c0, w0 = time.process_time(), time.perf_counter()
+        for _ in range(n):
+            fn()
+        cpu = min(cpu, (time.process_time() - c0) / n * 1e3)
+        wall = min(wall, (time.perf_counter() - w0) / n * 1e3)
+    return cpu, wall
+
+
+def short_lines(count: int) -> list[str]:
+    """``count`` distinct lines of 1-8 words cut from the Table-5 sentences, seeded."""
+    with open(TABLE5, encoding="utf-8") as fh:
+        sents = [ln.split() for ln in fh if ln.strip() and not ln.startswith("#")]
+    rng = random.Random(0)
+    seen: dict[str, None] = {}
+    for s in sents:                      # every piece of every sentence first
+        for k in range(1, 9):
+            for i in range(len(s) - k + 1):
+                seen.setdefault(" ".join(s[i:i + k]))
+    words = [w for s in sents for w in s]
+    while len(seen) < count:             # then pieces of shuffled word streams
+        rng.shuffle(words)
+        i = 0
+        while i < len(words) and len(seen) < count:
+            k = rng.randint(1, 8)
+            seen.setdefault(" ".join(words[i:i + k]))
+            i += k
+    return list(seen)[:count]
+
+
+def throughput(mods, lines):
+    c0, w0 = time.process_time(), time.perf_counter()
+    for text in lines:
+        plan(mods, text)
+    return len(lines) / (time.process_time() - c0), len(lines) / (time.perf_counter() - w0)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--base", default=BASE, help="git revision of the baseline (default: %(default)s)")
+    ap.add_argument("--no-base", action="store_true", help="current code only")
+    ap.add_argument("--lines", type=int, default=1000)
+    args = ap.parse_args(argv)
+    cur = (cur_analyze, cur_coart)
+    with tempfile.TemporaryDirectory() as tmp:
+        base = None
+        if not args.no_base:
+            try:
+                base = load_base(args.base, tmp)
+            except (OSError, subprocess.CalledProcessError) as exc:
+                print(f"baseline {args.base} not available ({exc}); current code only")
+        cases = [("1 word", "halo"), ("Table-5 sentence, 8 words", SENTENCE), ("96 words", LONG)]
+        lines = short_lines(args.lines)
+        if base is not None:   # same output, or the comparison means nothing
+            for text in [t for _, t in cases] + lines[::50]:
+                if json.dumps(plan(cur, text), sort_keys=True) != json.dumps(plan(base, text), sort_keys=True):
+                    print(f"OUTPUT DIFFERS from {args.base} for {text!r}")
+                    return 1
+            print(f"output identical to {args.base} on {len(cases) + len(lines[::50])} lines")
+        print("per line, analyze + animate(fps=24, frames='none'); best of 5, ms  (cpu / wall)")
+        for name, text in cases:
+            a_cur = best_of(lambda: cur_analyze.analyze(text))
+            p_cur = best_of(lambda: plan(cur, text))
+            row = f"  {name:26s} now  {p_cur[0]:7.2f} / {p_cur[1]:7.2f}  (analyze {a_cur[0]:.2f})"
+            if base is not None:
+                a_b = best_of(lambda: base[0].analyze(text))
+                p_b = best_of(lambda: plan(base, text))
+                row += (f"   base {p_b[0]:7.2f} / {p_b[1]:7.2f}  (analyze {a_b[0]:.2f})"
+                        f"   speed-up x{p_b[0] / p_cur[0]:.2f} cpu, x{p_b[1] / p_cur[1]:.2f} wall")
+            print(row)
+        print(f"{len(lines)} distinct lines of 1-8 words, lines per second (cpu / wall)")
+        ls_cur = throughput(cur, lines)
+        row = f"  now  {ls_cur[0]:7.1f} / {ls_cur[1]:7.1f}"
+        if base is not None:
+            ls_b = throughput(base, lines)
+            row += f"   base {ls_b[0]:7.1f} / {ls_b[1]:7.1f}   ratio x{ls_cur[0] / ls_b[0]:.2f} cpu"
+        print(row)
+        if base is not None:
+            sys.path.remove(tmp)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

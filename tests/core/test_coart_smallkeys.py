@@ -1,0 +1,47 @@
+"""The short-clip key path (coart/smallkeys.py, plain Python floats) keeps exactly the keys of the numpy path
+(keys.simplify_all), so a dialogue line's keys do not depend on which path its length picked."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from addon.core.analyze import analyze
+from addon.core.coart import keys, make_controls, run_passes
+from addon.core.coart.smallkeys import simplify_channel
+
+
+def _random_channel(rng, kind: int, n: int) -> np.ndarray:
+    if kind == 0:
+        y = rng.random(n)
+    elif kind == 1:                     # smooth
+        y = np.convolve(rng.random(n + 6), np.ones(7) / 7, "valid")
+    elif kind == 2:                     # flat runs (holds)
+        y = np.repeat(rng.random(n // 3 + 1), 3)[:n]
+    else:                               # a random walk clipped to [0, 1] (long flat stretches at 0 and 1)
+        y = np.clip(np.cumsum(rng.normal(0, 0.05, n)), 0, 1)
+    return np.round(y * rng.choice([1.0, 0.3, 1.4]), keys.DECIMALS)
+
+
+def test_python_path_keeps_the_same_keys_as_numpy_on_random_channels():
+    rng = np.random.default_rng(7)
+    for trial in range(600):
+        n = int(rng.integers(3, 90))
+        y = _random_channel(rng, trial % 4, n)
+        mand = rng.random(n) < rng.choice([0.0, 0.1, 0.5])
+        tol = float(rng.choice([0.002, 0.005, 0.01, 0.05]))
+        want = np.flatnonzero(keys.simplify_all(y[None], mand[None], tol)[0]).tolist()
+        assert simplify_channel(y.tolist(), mand.tolist(), tol) == want, (trial, y.tolist(), mand.tolist(), tol)
+
+
+@pytest.mark.parametrize("text", ["halo", "aku mendapat kiriman kado ulang tahun dari ibu", "bibi mama papa"])
+@pytest.mark.parametrize("fps", [24, 60])
+def test_all_channel_keys_are_the_same_on_either_path(monkeypatch, text, fps):
+    c = make_controls(tolerance=0.005) if fps == 60 else make_controls()
+    r = run_passes(analyze(text), float(fps), 1, c, keep_blended=False)
+    args = (r["frames"], r["values"], r["mandatory"], c.tolerance)
+    monkeypatch.setattr(keys, "SMALL", 0)
+    numpy_path = keys.all_channel_keys(*args)
+    monkeypatch.setattr(keys, "SMALL", 10 ** 9)
+    python_path = keys.all_channel_keys(*args)
+    assert python_path == numpy_path
+    assert [type(v) for ch in python_path for k in ch for v in k] == [float] * (2 * sum(map(len, python_path)))
