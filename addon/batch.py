@@ -19,7 +19,7 @@ import tempfile
 
 import bpy
 
-from .blender import bake as bake_mod, cast, compat, face, line, mapping, scene as scene_mod, targets
+from .blender import bake as bake_mod, cast, compat, face, line, mapping, scene as scene_mod, targets, transaction
 from .core import tables
 from .core.coart.controls import control_specs
 from .core.commands import OneLineParser, quiet_broken_pipe
@@ -258,6 +258,27 @@ def _plan_write_save(args, scene, obj, rows, shots, engine, resolution, audio_di
                              guide_voice=args.guide_voice and not s["audio"], voice=args.voice, pitch=args.pitch,
                              rate=args.rate, audio_dir=audio_dir, controls=controls, markers=args.markers,
                              lexicon=args.lexicon) for s in shots]
+    run = transaction.Run(scene, reqs)   # before planning: a run that fails takes its guide voices back too
+    try:
+        planned = _plan(args, reqs, shots, fps, obj, rows)
+        # one transaction: a shot failing while it is written (or Ctrl-C) takes back every shot (transaction.py)
+        results = transaction.write_lines(scene, planned, run)
+    except BaseException:
+        run.rollback()
+        raise
+    _report(scene, results, planned, args)
+    if args.out:
+        os.makedirs(out_dir, exist_ok=True)
+        save_blend(os.path.abspath(args.out))
+        print(f"saved {args.out}")
+    if args.render:
+        render(scene, args.render, engine, resolution, with_audio=any(r["strip"] for r in results))
+        print(f"rendered {args.render} ({scene.frame_end - scene.frame_start + 1} frames, {engine})")
+    return 0
+
+
+def _plan(args, reqs, shots, fps, obj, rows) -> list[tuple]:
+    """[(obj, rows, plan, curves)] of every shot (no scene change)."""
     if any(s.get("character") for s in shots):   # several characters: each shot on its speaker's face
         cast_of = {}
         for s in shots:
@@ -266,12 +287,13 @@ def _plan_write_save(args, scene, obj, rows, shots, engine, resolution, audio_di
                 o = find_target(who)
                 line.validate_target(o)
                 cast_of[who] = (o, target_rows(o, args))
-        planned = cast.plan_cast([(r, *cast_of[s.get("character") or obj.name]) for r, s in zip(reqs, shots)], fps,
-                                 args.start_frame)
-    else:
-        planned = [(obj, rows, p, c) for p, c in line.plan_lines(reqs, fps, obj, rows, args.start_frame)]
-    plans = [(p, c) for _, _, p, c in planned]
-    results = [line.write(scene, o, p, r, c) for o, r, p, c in planned]
+        return cast.plan_cast([(r, *cast_of[s.get("character") or obj.name]) for r, s in zip(reqs, shots)], fps,
+                              args.start_frame)
+    return [(obj, rows, p, c) for p, c in line.plan_lines(reqs, fps, obj, rows, args.start_frame)]
+
+
+def _report(scene, results, planned, args) -> None:
+    """The frame range, each line's summary and report on stdout (warnings on stderr), the bake."""
     first = min(r["frames"][0] for r in results)
     last = max(r["frames"][1] for r in results)
     scene.frame_start, scene.frame_end = max(0, math.floor(first)), math.ceil(last)
@@ -281,20 +303,12 @@ def _plan_write_save(args, scene, obj, rows, shots, engine, resolution, audio_di
         print(f"line {r['line']}: {r['keys']} keys on {r['shape_keys']} shape keys, frames "
               f"{r['frames'][0]:.0f}-{r['frames'][1]:.0f}" + (f", sound {r['strip']}" if r["strip"] else ""))
     from .core.exchange.problems import report_lines   # each line's lip-sync report, problems at frames (issue 12)
-    for p, _ in plans:
+    for _, _, p, _ in planned:
         print(f"report {p.request.line_id}:\n  " + "\n  ".join(report_lines(p.analysis, p.animation)))
     if args.bake:
         for o in {o.name: o for o, _, _, _ in planned}.values():
             b = bake_mod.bake(scene, o, keep_lines=True)
             print(f"baked {o.name}: {b['action']}, frames {b['frames'][0]}-{b['frames'][1]}, {b['channels']} shape keys")
-    if args.out:
-        os.makedirs(out_dir, exist_ok=True)
-        save_blend(os.path.abspath(args.out))
-        print(f"saved {args.out}")
-    if args.render:
-        render(scene, args.render, engine, resolution, with_audio=any(r["strip"] for r in results))
-        print(f"rendered {args.render} ({scene.frame_end - scene.frame_start + 1} frames, {engine})")
-    return 0
 
 
 def save_blend(out: str) -> None:
@@ -336,8 +350,15 @@ def main(argv=None) -> int:
         print(f"error: {exc.strerror or exc}: {exc.filename or ''}".rstrip(": "), file=sys.stderr)
         return 2
     except RuntimeError as exc:   # Blender refused to save or render; its message is one line
-        print(f"error: {str(exc).strip().splitlines()[-1]}", file=sys.stderr)
+        print(f"error: {_last_line(exc)}", file=sys.stderr)
         return 2
+    except (ValueError, TypeError, ReferenceError, MemoryError) as exc:   # a write Blender refused
+        print(f"error: Lafal could not write the lines ({_last_line(exc)}); nothing was saved.", file=sys.stderr)
+        return 2
+
+
+def _last_line(exc) -> str:
+    return (str(exc).strip().splitlines() or [type(exc).__name__])[-1]
 
 
 if __name__ == "__main__":

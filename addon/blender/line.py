@@ -245,16 +245,34 @@ def _warn_overlaps(plans, spans) -> None:
             later, other = (i, j) if i > j else (j, i)
             oa, ob, _ = spans[other]
             p = plans[later][0]
-            p.warnings.append(f"Line {p.request.line_id} (from frame {p.request.start_frame}) overlaps line "
-                              f"{plans[other][0].request.line_id} (frames {oa:.0f}–{ob:.0f}); the later line's "
-                              "track wins where both play.")
+            p.warnings.append(overlap_warning(p.request, plans[other][0].request.line_id, oa, ob,
+                                              p.request.blend))
         if reach is None or b > reach[0]:
             reach = (b, i)
 
 
-def write(scene, obj, p: Plan, rows, curves: dict | None = None) -> dict:
-    """Write a planned line: keys, sound strip, markers, frame range. Returns a summary."""
-    note = make_editable(obj)   # a linked mesh under an override: override it first (nothing written yet)
+# What two lines do where both play depends on the blend of the later one (its track lies above the other's):
+# ADD (the default) adds both lines' shape-key values, REPLACE shows only the later line, COMBINE combines them.
+_OVERLAP = {"ADD": "with Add blending both lines' shapes add up where both play.",
+            "REPLACE": "with Replace blending the later line's track wins where both play.",
+            "COMBINE": "with Combine blending both lines' shapes combine where both play."}
+
+
+def overlap_warning(req: LineRequest, other_id, a: float, b: float, blend: str) -> str:
+    """The sentence for line ``req`` starting inside line ``other_id`` (frames ``a``–``b``), true for ``blend``
+    (data/translations_id.tsv has a row per blend mode)."""
+    return (f"Line {req.line_id} (from frame {req.start_frame}) overlaps line {other_id} (frames {a:.0f}–{b:.0f}); "
+            + _OVERLAP.get(blend, _OVERLAP["ADD"]))
+
+
+def write(scene, obj, p: Plan, rows, curves: dict | None = None, run=None) -> dict:
+    """Write a planned line: keys, sound strip, markers, frame range. Returns a summary.
+
+    ``run``: the ``transaction.Run`` of a run of lines (generate, the batch): its ``begin`` parked the line's
+    earlier version, so a failure of any later line can bring the whole scene back (``write_lines``). Without
+    one, the line replaces its earlier version at once (only its keys are all or nothing)."""
+    # a linked mesh under an override: override it first (nothing written yet); a run did so in begin()
+    note = run.before_write(obj, p) if run is not None else make_editable(obj)
     if note:
         p.info.append(note)
     key = targets.owner(obj)    # the mesh's Key; the object itself for rigs and 2D mouths (D2)

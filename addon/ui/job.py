@@ -1,14 +1,22 @@
 """A generate run split into steps, so a long script can run from a timer/modal operator with progress and Esc.
 
 No bpy UI here: ``step()`` plans and writes the next batch of lines; ``cancel(keep)`` keeps the lines written so
-far or removes them. The operator's modal() only calls step() and reports.
+far or takes the run back. The whole run is one transaction (``blender/transaction.py``): the earlier versions of
+its lines are parked before the first write and dropped only when the run ends well, so a failure in any line
+(a refused write, a full disk, Ctrl-C) or an Esc that keeps nothing leaves the scene as it was before the run.
+The operator's modal() only calls step() and reports.
 """
 from __future__ import annotations
 
-from ..blender import cast, line
+from ..blender import cast, line, transaction
 from ..core.errors import LafalError
 
 BATCH = 8   # lines per step: a step stays short enough for Esc to answer promptly
+
+
+def why(exc: BaseException) -> str:
+    """The last line of an exception's message (Blender's are several lines), else its type."""
+    return (str(exc).strip().splitlines() or [type(exc).__name__])[-1]
 
 
 class GenerateJob:
@@ -19,6 +27,8 @@ class GenerateJob:
         self.results: list[dict] = []
         self.written: list[tuple] = []     # (obj, line id)
         self.error: str | None = None
+        self.run = transaction.Run(scene, [req for req, _, _ in items])
+        self._begun = False
 
     @property
     def total(self) -> int:
@@ -29,37 +39,43 @@ class GenerateJob:
         return self.pos >= self.total or self.error is not None
 
     def step(self, n: int = BATCH) -> bool:
-        """Plan and write the next ``n`` lines. Returns True when the run is over (finished or failed)."""
+        """Plan and write the next ``n`` lines. Returns True when the run is over (finished or failed); a
+        finished run is committed, a failed one taken back (``error`` holds the sentence)."""
         batch = self.items[self.pos:self.pos + n]
         try:
             planned = cast.plan_cast(batch, self.fps, self.next_start)
-        except LafalError as exc:
-            self.error = str(exc)
-            self.cancel(keep=False)
-            return True
-        try:
+            if not self._begun:   # after the first plans (bad input fails there), before the first write
+                self._begun = True
+                self.run.begin([(obj, req.line_id) for req, obj, _ in self.items])
             for obj, rows, p, curves in planned:
-                self.results.append(line.write(self.scene, obj, p, rows, curves))
+                self.results.append(line.write(self.scene, obj, p, rows, curves, run=self.run))
                 self.written.append((obj, p.request.line_id))
                 self.next_start = int(cast.line_end(p, curves, self.fps) + line.GAP_S * self.fps + 0.999999)
         except LafalError as exc:
             self.error = str(exc)
-        except (RuntimeError, OSError, ValueError, TypeError, ReferenceError) as exc:   # a refused write, a full disk
-            why = (str(exc).strip().splitlines() or [type(exc).__name__])[-1]
-            self.error = f"Lafal could not write the lines ({why}); nothing was kept."
+        except Exception as exc:   # a refused write, a full disk, a removed datablock: one sentence
+            self.error = f"Lafal could not write the lines ({why(exc)}); nothing was kept."
+        except BaseException:      # Ctrl-C: the scene as before, then on up
+            self.cancel(keep=False)
+            raise
         if self.error:
             self.cancel(keep=False)
             return True
         self.pos += len(batch)
+        if self.done:
+            self.run.commit()
         return self.done
 
-    def run(self) -> None:
+    def run_all(self) -> None:
         while not self.done:
             self.step()
 
     def cancel(self, keep: bool) -> None:
-        if not keep:
-            for obj, lid in reversed(self.written):
-                line.clear(self.scene, obj, lid)
+        """Stop: ``keep`` keeps the lines written so far (the others stay as they were), else the scene goes
+        back to how it was before the run."""
+        if keep:
+            self.run.commit(done=self.written)
+        else:
+            self.run.rollback()
             self.written.clear()
             self.results.clear()

@@ -2,6 +2,11 @@
 
 modal() holds no logic: it calls one step, updates the progress, and finishes. One undo step: the operator
 returns FINISHED once at the end (also when Esc keeps the lines done so far).
+
+What Esc means (the panel's On Cancel): KEEP keeps the lines written so far — each is complete, their earlier
+versions are dropped — and every line not reached yet stays exactly as it was before the run (its earlier
+version, if it had one); the report names the lines written. Otherwise the run is taken back as a whole: the
+scene is as before the run (CANCELLED). An error part-way always takes the run back (job.py).
 """
 from __future__ import annotations
 
@@ -44,8 +49,10 @@ def modal(op, context, event):
         if not job.results:
             report(op, {"INFO"}, "Lafal: stopped; no line was kept.")
             return {"CANCELLED"}
-        report(op, {"WARNING"}, "Lafal: stopped after {n} of {total} lines; they are kept.", n=len(job.results),
-               total=job.total)
+        ids = [str(lid) for _, lid in job.written]
+        shown = ids[0] if len(ids) == 1 else f"{ids[0]} … {ids[-1]}" if len(ids) > 3 else ", ".join(ids)
+        report(op, {"WARNING"}, "Lafal: stopped after {n} of {total} lines; lines {ids} were written, the others "
+                                "are as they were.", n=len(job.results), total=job.total, ids=shown)
         return op._finish(context, job)
     if event.type != "TIMER":
         return {"PASS_THROUGH"}

@@ -98,14 +98,10 @@ def preset_given(preset: str, ch) -> bool:
 
 
 def _run_all(job) -> None:
-    """Every line at once. Blender refusing a write (or the disk failing) takes back the lines written so far and
-    becomes one sentence, not a traceback (issue 9.7)."""
-    try:
-        job.step(n=job.total)
-    except (RuntimeError, OSError, ValueError, TypeError) as exc:
-        job.cancel(keep=False)
-        why = (str(exc).strip().splitlines() or [type(exc).__name__])[-1]
-        job.error = f"Lafal could not write the lines ({why}); nothing was kept."
+    """Every line at once, as one transaction (issue 9.1/9.7): all lines are planned before the first write, and
+    a line failing while it is written (Blender refusing a write, a full disk) takes the run back — the earlier
+    versions of its lines return — and becomes one sentence in ``job.error``, not a traceback."""
+    job.step(n=max(job.total, 1))
 
 
 def _remove_stale_lines(op, context, job) -> None:

@@ -1,0 +1,440 @@
+"""A generate run is all or nothing (issue 9.1, 9.2, 9.7): one run, one consistent scene.
+
+Before the first write, the earlier versions of the lines the run rewrites are *parked*: their NLA tracks (mouth
+and life), sound strips, caption strips and marker records are kept, muted, under another id and name, so the
+writers (keys, sound, markers, life, captions, which replace a line's old version by its id) do not see them and
+the new versions go where they would have gone. ``commit()`` then removes the parked versions (and their guide
+voices, when no sound plays them any more); ``rollback()`` removes everything the run wrote under its line ids,
+puts the parked versions back, restores the stored timings (``timings_store`` Texts), the frame range, the sync
+mode, the records and a mesh that ``line.make_editable`` overrode. ``commit(done)`` keeps the lines ``done``
+(Esc that keeps the lines so far) and puts the others' earlier versions back.
+
+Every step is one pass over each collection a run touches (the owner's NLA tracks, the sequencer's strips, the
+captions scene's strips, the markers), never a pass per line: a run of 10,000 lines stays linear.
+"""
+from __future__ import annotations
+
+import os
+
+import bpy
+
+from . import captions, compat, keys, life as life_mod, markers, scene as scene_mod, sound, targets, timings_store
+
+PARK = "\x1flafal parked\x1f"     # a parked line's id is PARK + its id (no id a user types starts with \x1f)
+PARK_NAME = "Lafal parked: "
+KIND_SAVED = "lafal_parked_kind"   # a parked caption's kind (captions count only strips with a kind as busy)
+
+
+def _parked_name(name: str) -> str:
+    raw = (PARK_NAME + name).encode("utf-8")[:63]
+    return raw.decode("utf-8", "ignore")
+
+
+def _rename(thing, name: str) -> None:
+    try:
+        thing.name = name
+    except (AttributeError, TypeError, RuntimeError):   # linked data: keep its name
+        pass
+
+
+def _remove_ids(ids) -> None:
+    unused = [i for i in dict.fromkeys(ids) if i is not None and i.users == 0]
+    if unused:
+        bpy.data.batch_remove(unused)
+
+
+def _nla_owners(obj) -> list:
+    """The datablocks whose NLA tracks hold ``obj``'s lines: the Key (mouth and life) or the object (rigs, 2D
+    mouths), and the head control's datablock (life)."""
+    out = [targets.owner(obj)]
+    if obj.type == "MESH":
+        ctl = life_mod.head_control(obj)
+        if ctl is not None and ctl[0] not in out:
+            out.append(ctl[0])
+    return [o for o in out if o is not None]
+
+
+def fresh_voices(reqs) -> set[str]:
+    """The guide voices the requests will speak that are not on disk yet (only those may go again when the run
+    is taken back: a WAV that was there before may be another file's)."""
+    from . import line
+    out = set()
+    for req in reqs:
+        if req.guide_voice and not req.audio:
+            path = os.path.abspath(os.path.join(req.audio_dir or os.getcwd(), line.guide_voice_name(req)))
+            if not os.path.exists(path):
+                out.add(path)
+    return out
+
+
+class Run:
+    def __init__(self, scene, reqs=()):
+        """``reqs``: the run's LineRequests, before they are planned (see fresh_voices)."""
+        self.scene = scene
+        self.objs: dict[str, object] = {}          # object name → object
+        self.ids: dict[str, set[str]] = {}         # object name → the run's line ids
+        self.tracks: list[tuple] = []              # (owner, action, prop, line id, obj name, track name, action name, mute)
+        self.strips: list[tuple] = []              # (scene, parked name, name, line id, obj name, channel, mute, kind)
+        self.marks: list[tuple] = []               # (owner, line id, obj name)
+        self.texts: dict[tuple, str | None] = {}   # (obj name, line id) → the stored timings before the run
+        self.voices = fresh_voices(reqs)           # guide voices the run speaks (new files)
+        self.meshes: dict[str, tuple] = {}         # obj name → (mesh before make_editable, note)
+        self.props: list[tuple] = []               # (holder, prop, value or None): records the run may create
+        self.had_ad: list[tuple] = []              # (datablock, had animation data)
+        self.open = False
+
+    # --- begin: park the earlier versions -----------------------------------------------------------------------
+    def begin(self, pairs) -> None:
+        """``pairs``: [(obj, line id)] of every line the run will write (before the first write)."""
+        from . import line
+        for obj, lid in pairs:
+            self.objs.setdefault(obj.name, obj)
+            self.ids.setdefault(obj.name, set()).add(str(lid))
+        sc = self.scene
+        self.range, self.sync = (sc.frame_start, sc.frame_end), sc.sync_mode
+        self.open = True      # from here on rollback() can take back whatever begin() did
+        self.had_se = sc.sequence_editor is not None
+        self.vid_name = sc.name + captions.SUFFIX
+        self.had_vid = self.vid_name in bpy.data.scenes
+        rec = sc.get(sound.RECORD)
+        self.strip_record = rec.to_dict() if rec is not None else None
+        for name, obj in self.objs.items():
+            before = obj.data
+            note = line.make_editable(obj)    # an override's linked mesh: overridden now, undone by rollback()
+            if note:
+                self.meshes[name] = (before, note)
+            key = targets.owner(obj)
+            self.props += [(key, p, key.get(p)) for p in (markers.RECORD, timings_store.INDEX_PROP,
+                                                          scene_mod.CHAR_PROP)]
+            ctl = life_mod.head_control(obj) if obj.type == "MESH" else None
+            if ctl is not None:
+                holder = ctl[1] if ctl[1] is not None else ctl[0]
+                self.props.append((holder, life_mod.BASE_PROP, holder.get(life_mod.BASE_PROP)))
+            for owner in _nla_owners(obj):
+                self.had_ad.append((owner, owner.animation_data is not None))
+                self._park_tracks(owner, name)
+            self._park_markers(key, name)
+        self.props.append((sc, sound.RECORD, None if rec is None else True))
+        self._park_strips()
+
+    def _park_tracks(self, owner, name) -> None:
+        ad = owner.animation_data
+        ids = self.ids[name]
+        for t in (ad.nla_tracks if ad else ()):
+            act = t.strips[0].action if len(t.strips) else None
+            if act is None:
+                continue
+            for prop in (keys.LINE_PROP, life_mod.LIFE_PROP_ACTION):
+                lid = act.get(prop)
+                if isinstance(lid, str) and lid in ids:
+                    self.tracks.append((owner, act, prop, lid, name, t.name, act.name, t.mute))
+                    act[prop] = PARK + lid
+                    t.mute = True
+                    _rename(t, _parked_name(t.name))
+                    _rename(act, _parked_name(act.name))
+                    break
+
+    def _park_markers(self, owner, name) -> None:
+        rec = owner.get(markers.RECORD)
+        if rec is None:
+            return
+        for lid in self.ids[name]:
+            slot = markers._slot(lid)
+            if slot in rec:
+                rec[markers._slot(PARK + lid)] = [{"name": str(r["name"]), "frame": int(r["frame"])}
+                                                  for r in rec[slot]]
+                del rec[slot]
+                self.marks.append((owner, lid, name))
+
+    def _park_strips(self) -> None:
+        chars = {scene_mod.character_id(o, assign=False): n for n, o in self.objs.items()}
+        all_ids = set().union(*self.ids.values()) if self.ids else set()
+        vid = bpy.data.scenes.get(self.vid_name)
+        for sc, is_vid in ((self.scene, False), (vid, True)):
+            se = sc.sequence_editor if sc is not None else None
+            if se is None:
+                continue
+            parked = set()
+            for s in list(compat.strips(se)):
+                lid = s.get(keys.LINE_PROP)
+                if not isinstance(lid, str) or not lid:
+                    continue
+                if is_vid:   # captions belong to a line id, not to a character
+                    if not s.get(captions.KIND_PROP) or lid not in all_ids:
+                        continue
+                    owner = next(n for n, ids in self.ids.items() if lid in ids)
+                else:
+                    owner = chars.get(s.get(sound.CHAR_PROP))
+                    if owner is None and s.get(sound.CHAR_PROP) is None and len(chars) == 1:
+                        owner = next(iter(chars.values()))     # a strip from before characters existed
+                    if owner is None or lid not in self.ids[owner]:
+                        continue
+                kind = s.get(captions.KIND_PROP)
+                self.strips.append((sc, None, s.name, lid, owner, s.channel, s.mute, kind))
+                i = len(self.strips) - 1
+                s[keys.LINE_PROP] = PARK + lid
+                if kind is not None:
+                    s[KIND_SAVED] = kind
+                    del s[captions.KIND_PROP]
+                s.mute = True
+                _rename(s, _parked_name(s.name))
+                if not is_vid:
+                    s.channel = 128          # out of the way: the new strip takes the channel the old one had
+                self.strips[i] = (sc, s.name) + self.strips[i][2:]
+                parked.add(self.strips[i][2])
+            rec = sc.get(sound.RECORD) if not is_vid else None
+            if rec is not None and parked:   # the record must not send the writers to a parked strip
+                for k in [k for k, v in rec.items() if v in parked]:
+                    del rec[k]
+
+    # --- during the run -----------------------------------------------------------------------------------------
+    def before_write(self, obj, p) -> str | None:
+        """Called by line.write before it writes line ``p``: keeps the line's stored timings; returns the note of
+        a mesh made editable for this object (once)."""
+        key = (obj.name, str(p.request.line_id))
+        if key not in self.texts:
+            txt = timings_store.find(obj, p.request.line_id)
+            self.texts[key] = txt.as_string() if txt is not None else None
+        before = self.meshes.get(obj.name)
+        if before and before[1]:
+            self.meshes[obj.name] = (before[0], None)
+            return before[1]
+        return None
+
+    # --- the end ------------------------------------------------------------------------------------------------
+    def commit(self, done=None) -> None:
+        """Keep the run's lines (only ``done`` = [(obj, line id)] when given; the others' earlier versions come
+        back) and drop the earlier versions of the lines kept."""
+        if not self.open:
+            return
+        self.open = False
+        keep = None if done is None else {(o.name, str(lid)) for o, lid in done}
+        kept = (lambda name, lid: True) if keep is None else (lambda name, lid: (name, lid) in keep)
+        if keep is not None:   # the lines never written keep nothing of the run (e.g. the line Esc stopped)
+            self._sweep_new({n: {lid for lid in ids if (n, lid) not in keep} for n, ids in self.ids.items()})
+            self._restore_texts(lambda name, lid: (name, lid) not in keep)
+        voices = set()
+        acts = []
+        by_owner = {}
+        for t in self.tracks:
+            if kept(t[4], t[3]):
+                by_owner.setdefault(t[0].as_pointer(), (t[0], set()))[1].add(t[1].as_pointer())
+                acts.append(t[1])
+        for owner, ptrs in by_owner.values():
+            ad = owner.animation_data
+            for tr in [tr for tr in ad.nla_tracks if len(tr.strips) and tr.strips[0].action is not None
+                       and tr.strips[0].action.as_pointer() in ptrs]:
+                ad.nla_tracks.remove(tr)
+        _remove_ids(acts)
+        sounds = []
+        for sc, pname, name, lid, owner, *_ in self.strips:
+            if not kept(owner, lid):
+                continue
+            coll = compat.strips(sc.sequence_editor)
+            s = coll.get(pname)
+            if s is None:
+                continue
+            snd = getattr(s, "sound", None)
+            if snd is not None:
+                sounds.append(snd)
+                if s.get(sound.GUIDE_PROP) and snd.packed_file is None:
+                    voices.add(os.path.abspath(bpy.path.abspath(snd.filepath)))
+            coll.remove(s)
+        _remove_ids(sounds)
+        self._remove_markers([(o, PARK + lid) for o, lid, n in self.marks if kept(n, lid)])
+        self._unpark(lambda name, lid: not kept(name, lid))
+        from . import line
+        line._drop_unused_voices(voices)
+
+    def rollback(self) -> None:
+        """Take back everything the run wrote and bring back the earlier versions: the scene is as before.
+        The guide voices the run spoke go too (also when planning failed before anything was written)."""
+        from . import line
+        if self.open:
+            self.open = False
+            self._take_back()
+        line._drop_unused_voices(self.voices)
+        self.voices = set()
+
+    def _take_back(self) -> None:
+        self._sweep_new(self.ids)
+        self._unpark(lambda name, lid: True)
+        self._restore_texts(lambda name, lid: True)
+        sc = self.scene
+        sc.frame_start, sc.frame_end = self.range   # end first could be refused when start > end: set both
+        sc.frame_start, sc.frame_end = self.range
+        sc.sync_mode = self.sync
+        for holder, prop, value in self.props:
+            if value is None and prop in holder:
+                del holder[prop]
+        if self.strip_record is not None:
+            sc[sound.RECORD] = self.strip_record
+        vid = bpy.data.scenes.get(self.vid_name)
+        if vid is not None and not self.had_vid:
+            bpy.data.scenes.remove(vid)
+        elif vid is not None:
+            captions.video_scene(sc, create=False)   # its scene strip follows the frame range again
+        if not self.had_se and sc.sequence_editor is not None and not len(compat.strips(sc.sequence_editor)):
+            sc.sequence_editor_clear()
+        for owner, had in self.had_ad:
+            ad = owner.animation_data
+            if not had and ad is not None and not len(ad.nla_tracks) and ad.action is None and not len(ad.drivers):
+                owner.animation_data_clear()
+        for name, (mesh, _) in self.meshes.items():
+            obj = self.objs[name]
+            made = obj.data
+            if made is not None and made != mesh:
+                made.user_remap(mesh)
+                bpy.data.meshes.remove(made)
+
+    # --- helpers ------------------------------------------------------------------------------------------------
+    def _sweep_new(self, ids_of) -> None:
+        """Remove what the run wrote under the line ids ``ids_of`` ({obj name: ids}): after parking, everything
+        under a run's line id is the run's."""
+        all_ids = set().union(*ids_of.values()) if ids_of else set()
+        if not all_ids:
+            return
+        chars = {}
+        for name, ids in ids_of.items():
+            if not ids:
+                continue
+            obj = self.objs[name]
+            chars[scene_mod.character_id(obj, assign=False)] = ids
+            for owner in _nla_owners(obj):
+                ad = owner.animation_data
+                if ad is None:
+                    continue
+                if owner == targets.owner(obj):
+                    keys.clear_lines(owner, ids)     # one pass, and the rest track follows
+                life_acts, life_tracks = [], []
+                for t in ad.nla_tracks:
+                    act = t.strips[0].action if len(t.strips) else None
+                    if act is not None and act.get(life_mod.LIFE_PROP_ACTION) in ids:
+                        life_tracks.append(t)
+                        life_acts.append(act)
+                for t in life_tracks:
+                    ad.nla_tracks.remove(t)
+                _remove_ids(life_acts)
+                if not any(t.strips[0].action.get(life_mod.LIFE_PROP_ACTION) not in (None, "")
+                           for t in ad.nla_tracks if len(t.strips) and t.strips[0].action is not None):
+                    life_mod.clear_track(owner)       # no life line left: its rest track goes too
+            key = targets.owner(obj)
+            self._remove_markers([(key, lid) for lid in ids])
+        se = self.scene.sequence_editor
+        if se is not None:
+            coll, sounds = compat.strips(se), []
+            for s in [s for s in coll if s.get(keys.LINE_PROP) in all_ids]:
+                ids = chars.get(s.get(sound.CHAR_PROP), all_ids if s.get(sound.CHAR_PROP) is None else ())
+                if s.get(keys.LINE_PROP) in ids:
+                    sounds.append(getattr(s, "sound", None))
+                    coll.remove(s)
+            _remove_ids(sounds)
+        vid = bpy.data.scenes.get(self.vid_name)
+        if vid is not None and vid.sequence_editor is not None:
+            coll, sounds = compat.strips(vid.sequence_editor), []
+            for s in [s for s in coll if s.get(captions.KIND_PROP) and s.get(keys.LINE_PROP) in all_ids]:
+                sounds.append(getattr(s, "sound", None))   # the line's sound copied into the captions scene
+                coll.remove(s)
+            _remove_ids(sounds)
+
+    def _unpark(self, which) -> None:
+        """Put the parked versions ``which(obj name, line id)`` back as they were."""
+        by_owner = {}
+        for entry in self.tracks:
+            if which(entry[4], entry[3]):
+                by_owner.setdefault(entry[0].as_pointer(), (entry[0], {}))[1][entry[1].as_pointer()] = entry
+        for owner, entries in by_owner.values():   # one pass over each owner's tracks
+            ad = owner.animation_data
+            for t in list(ad.nla_tracks if ad else ()):
+                act = t.strips[0].action if len(t.strips) else None
+                entry = entries.get(act.as_pointer()) if act is not None else None
+                if entry is not None:
+                    t.mute = entry[7]
+                    _rename(t, entry[5])
+        for owner, act, prop, lid, name, tname, aname, mute in self.tracks:
+            if which(name, lid):
+                act[prop] = lid
+                _rename(act, aname)
+        for owner, lid, name in self.marks:
+            if which(name, lid):
+                rec = owner[markers.RECORD]
+                rec[markers._slot(lid)] = [{"name": str(r["name"]), "frame": int(r["frame"])}
+                                           for r in rec[markers._slot(PARK + lid)]]
+                del rec[markers._slot(PARK + lid)]
+        back = set()
+        for sc, pname, name, lid, owner, channel, mute, kind in self.strips:
+            if not which(owner, lid):
+                continue
+            s = compat.strips(sc.sequence_editor).get(pname)
+            if s is None:
+                continue
+            s[keys.LINE_PROP] = lid
+            if kind is not None:
+                s[captions.KIND_PROP] = kind
+                del s[KIND_SAVED]
+            s.mute = mute
+            _rename(s, name)
+            s.channel = channel
+            back.add(name)
+        rec = self.scene.get(sound.RECORD)
+        if rec is not None and self.strip_record:
+            for k, v in self.strip_record.items():
+                if v in back:
+                    rec[k] = v
+
+    def _restore_texts(self, which) -> None:
+        for (name, lid), body in self.texts.items():
+            if not which(name, lid):
+                continue
+            obj = self.objs.get(name)
+            if obj is None:
+                continue
+            if body is None:
+                timings_store.remove(obj, lid)
+            else:
+                txt = timings_store.find(obj, lid)
+                if txt is not None:
+                    txt.clear()
+                    txt.write(body)
+
+    def _remove_markers(self, slots) -> None:
+        """The markers recorded for [(owner, line id)], in one pass over the scene's markers; their records go."""
+        wanted, found = {}, []
+        for owner, lid in slots:
+            rec = owner.get(markers.RECORD)
+            slot = markers._slot(lid)
+            if rec is None or slot not in rec:
+                continue
+            for r in rec[slot]:
+                k = (str(r["name"]), int(r["frame"]))
+                wanted[k] = wanted.get(k, 0) + 1
+            found.append((rec, slot))
+        if not wanted:
+            return
+        tm = self.scene.timeline_markers
+        mine = []
+        for m in tm:
+            k = (m.name, m.frame)
+            if wanted.get(k):
+                wanted[k] -= 1
+                mine.append(m)
+        for m in mine:
+            tm.remove(m)
+        for rec, slot in found:
+            del rec[slot]
+
+
+def write_lines(scene, planned, run: Run | None = None) -> list[dict]:
+    """``planned`` = [(obj, rows, plan, curves)] written as one run: every line, or (on any failure, Ctrl-C
+    included) none and the scene as before; the exception is raised again. ``run``: one made before planning
+    (``Run(scene, reqs)``), so that the guide voices spoken for a run that fails go too."""
+    from . import line
+    run = run if run is not None else Run(scene)
+    try:
+        run.begin([(o, p.request.line_id) for o, _, p, _ in planned])
+        out = [line.write(scene, o, p, r, c, run=run) for o, r, p, c in planned]
+    except BaseException:
+        run.rollback()
+        raise
+    run.commit()
+    return out
