@@ -48,7 +48,7 @@ from .controls import Controls, check_fps, make_controls
 from .frames import FrameContext
 from .report import format_report, report
 
-__all__ = ["animate", "report", "format_report", "Controls", "make_controls", "run_passes"]
+__all__ = ["animate", "animation_parts", "report", "format_report", "Controls", "make_controls", "run_passes"]
 
 
 def _check_start(start_frame) -> int:
@@ -154,3 +154,108 @@ def _animate(analysis: dict, fps: float, start_frame: int, c: Controls, weights:
         "merged": merged,
         "pauses": pauses,   # pauses between phonemes and whether they relax to rest (the report reads them)
     }
+
+
+# --- the same document for a writer that encodes it a piece at a time (CLI `animate --json`, issue 9.12) -------
+
+class _Rounded:
+    """A per-frame (frames, C) array kept as its values rounded to ``decimals`` — exactly what the keys and the
+    frame weights read (np.round(x, d) is rint(x * 10**d) / 10**d) — as uint16 codes rint(x * 10**d): a quarter
+    of float64. A block that does not fit (never for values in [0, 2]) turns the store into those floats."""
+
+    def __init__(self, n: int, c: int, decimals: int):
+        self.scale = 10.0 ** decimals
+        self.data = np.zeros((n, c), dtype=np.uint16)
+
+    def put(self, rows: slice, block: np.ndarray) -> None:
+        codes = np.rint(block * self.scale)
+        if self.data.dtype == np.uint16 and not (codes.size == 0 or (codes.min() >= 0 and codes.max() <= 65535)):
+            self.data = self.data / self.scale
+        self.data[rows] = codes if self.data.dtype == np.uint16 else codes / self.scale
+
+    def rounded(self, cols=slice(None)) -> np.ndarray:
+        """np.round(x, decimals) of the stored columns (float64)."""
+        d = self.data[:, cols]
+        return d / self.scale if d.dtype == np.uint16 else d.copy()
+
+
+def _rounded_passes(timed, plan, ctx: FrameContext, c: Controls, weights: bool):
+    """Pass 3 and 4 (as run_passes), their results kept rounded as the keys and frame weights read them:
+    (values _Rounded, mandatory (frames, C) bool, class weights _Rounded or None). The float arrays are let go
+    as soon as they are stored."""
+    scaled = functools.partial(_scaled, controls=c)
+    values, cls_w = dominance.blend(plan.segments, ctx=ctx, controls=c, target_of=scaled)
+    fixed = constraints.apply(values, cls_w, ctx=ctx, timed=timed, plan=plan, controls=c, target_of=scaled)
+    rows = slice(0, ctx.count)
+    store = _Rounded(ctx.count, values.shape[1], keys.DECIMALS)
+    store.put(rows, values)
+    del values
+    w_store = None
+    if weights:
+        w_store = _Rounded(ctx.count, cls_w.shape[1], 3)
+        w_store.put(rows, cls_w)
+    return store, fixed.mandatory, w_store
+
+
+KEYS_TOGETHER = keys.BLOCK   # frames up to which all channels' keys are made in one call (tests lower it)
+
+
+def _channel_pairs(frames, store: _Rounded, mandatory: np.ndarray, tolerance: float):
+    """(channel name, keys) in channel order, computed a block of channels at a time: all of them at once for a
+    short clip (all_channel_keys' own batches), one at a time for a long one (as all_channel_keys does itself)."""
+    names = targets.channels()
+    n = len(frames)
+    per = len(names) if n <= KEYS_TOGETHER else 1
+    for a in range(0, len(names), per):
+        cols = slice(a, min(a + per, len(names)))
+        for name, k in zip(names[cols], keys.all_channel_keys(frames, store.rounded(cols), mandatory[:, cols],
+                                                              tolerance)):
+            yield name, k
+
+
+def _weight_items(frames, store: _Rounded):
+    """The "frames" items of _frame_list, a block at a time from the rounded class weights."""
+    for a in range(0, len(frames), FRAME_BLOCK):
+        w = store.data[a:a + FRAME_BLOCK]
+        w = w / store.scale if w.dtype == np.uint16 else w   # k / 1000: keys.float_table's floats
+        n_c = w.shape[1]
+        flat = w.ravel().tolist()
+        yield from ({"frame": f, "weights": flat[k:k + n_c]}
+                    for f, k in zip(frames[a:a + FRAME_BLOCK].tolist(), range(0, len(flat), n_c)))
+
+
+def animation_parts(analysis: dict, fps: float = 24.0, start_frame: int = 1, frames: str = "weights",
+                    **controls) -> list[tuple[str, object]]:
+    """animate()'s document as (key, value) pairs in its order, for a writer that encodes it a piece at a time
+    (commands.write_json_line): the values of "channels" (an iterator of (name, keys) pairs), "phonemes",
+    "frames" and "diphones" (iterators of items) are made while they are written. The same JSON as animate(),
+    at a fraction of the memory: the per-frame results are kept rounded (uint16) and the keys made a channel at a
+    time; a caller that passes the analysis without keeping it lets it go once it is read."""
+    if frames not in ("weights", "none"):
+        raise LafalInputError(f"frames must be 'weights' or 'none', not {frames!r}.")
+    fps = check_fps(fps)
+    start_frame = _check_start(start_frame)
+    c = make_controls(**controls)
+    with no_gc():
+        timed = timings.read(analysis)
+        total, long_pauses = timings.duration(analysis, timed), timings.long_pauses(analysis)
+        del analysis
+        plan = segments.plan(timed, total=total, controls=c, fps=fps, long_pauses=long_pauses)
+        ctx = FrameContext.covering(plan.end_time, fps, start_frame)
+        store, mandatory, w_store = _rounded_passes(timed, plan, ctx, c, frames == "weights")
+    dip, gaps, merged_i = plan.diphones, plan.gaps, plan.merged
+    del plan                                # the segments (the largest part of the plan) go
+    fr = functools.partial(_frame_of, start_frame=start_frame, fps=fps)
+    phon = ({"symbol": p.symbol, "viseme": int(p.viseme), "start_frame": fr(p.start), "end_frame": fr(p.end)}
+            for p in timed)
+    diphones = ({"from": d.first, "to": d.second, "start_frame": fr(d.start), "end_frame": fr(d.end)} for d in dip)
+    merged = [timed[i].symbol + f"@{fr(timed[i].start)}" for i in merged_i]
+    pauses = [{"start_frame": fr(g.start), "end_frame": fr(g.end), "rest": g.rests} for g in gaps]
+    return [("version", VERSION), ("fps", _num(fps)), ("start_frame", start_frame),
+            ("channels", _channel_pairs(ctx.frames, store, mandatory, c.tolerance)), ("phonemes", phon),
+            ("frames", _weight_items(ctx.frames, w_store) if w_store is not None else []),
+            ("diphones", diphones), ("controls", c.as_dict()), ("merged", merged), ("pauses", pauses)]
+
+
+def _frame_of(t: float, *, start_frame: int, fps: float) -> float:
+    return round(start_frame + t * fps, 3)   # as _animate's table of sound time -> frame

@@ -15,6 +15,50 @@ def json_line(obj, compact: bool = False) -> str:
     return text.replace("\u2028", "\\u2028").replace("\u2029", "\\u2029")
 
 
+class LazyObject:
+    """A JSON object whose (key, value) pairs are made while write_json_line writes them (e.g. one channel's keys
+    at a time); any other iterator that is no list, tuple or dict is written as an array of its items."""
+
+    def __init__(self, pairs):
+        self.pairs = pairs
+
+
+STREAM_BLOCK = 2048   # items of a lazy array encoded per write
+
+
+def write_json_line(out, parts) -> None:
+    """Write ``json_line(dict(parts), compact=True)`` and a newline to the text stream ``out``, a piece at a time:
+    ``parts`` are (key, value) pairs in order; a LazyObject or an iterator value is consumed item by item, so the
+    whole document is never one string (issue 9.12: an hour-long clip's JSON is hundreds of MB)."""
+    out.write("{")
+    for k, (key, value) in enumerate(parts):
+        out.write(("," if k else "") + json_line(key, compact=True) + ":")
+        _write_value(out, value)
+    out.write("}\n")
+
+
+def _write_value(out, value) -> None:
+    if isinstance(value, LazyObject):
+        out.write("{")
+        for k, (key, v) in enumerate(value.pairs):
+            out.write(("," if k else "") + json_line(key, compact=True) + ":" + json_line(v, compact=True))
+            del v
+        out.write("}")
+    elif isinstance(value, (list, tuple, dict, str, int, float, bool)) or value is None:
+        out.write(json_line(value, compact=True))
+    else:   # an iterator of array items, encoded a block at a time
+        out.write("[")
+        sep, block = "", []
+        for item in value:
+            block.append(item)
+            if len(block) == STREAM_BLOCK:
+                out.write(sep + json_line(block, compact=True)[1:-1])
+                sep, block = ",", []
+        if block:
+            out.write(sep + json_line(block, compact=True)[1:-1])
+        out.write("]")
+
+
 class OneLineParser(argparse.ArgumentParser):
     """argparse with its usage errors on one line (`error: ...`, exit 2), as every other CLI error."""
 

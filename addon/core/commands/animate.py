@@ -7,7 +7,7 @@ import sys
 
 from .. import validate
 from ..errors import LafalInputError
-from . import json_line
+from . import LazyObject, json_line, write_json_line
 from .textinput import add_text_arguments, print_warnings, read_texts
 
 
@@ -101,12 +101,24 @@ def _human(anim: dict) -> str:
     return "\n".join(lines)
 
 
+def lazy_channels(parts: list) -> list:
+    """animation_parts with its "channels" pairs marked as a JSON object for write_json_line."""
+    return [(k, LazyObject(v) if k == "channels" else v) for k, v in parts]
+
+
 def run(args: argparse.Namespace) -> int:
     from ..coart import animate
     start = check_start_frame(args)
     # the 2D classes (and life's frame range) read the per-frame weights: made for them, dropped after
     extras = getattr(args, "classes", False) or getattr(args, "life", False)
-    for analysis in analyses(args):
+    docs = analyses(args)
+    if args.json and not (extras or getattr(args, "strength", False)):
+        from ..coart import animation_parts
+        while docs:   # written a piece at a time; each analysis is let go once read (issue 9.12)
+            write_json_line(sys.stdout, lazy_channels(animation_parts(
+                docs.pop(0), fps=args.fps, start_frame=start, frames=args.frames, **controls_of(args))))
+        return 0
+    for analysis in docs:
         anim = animate(analysis, fps=args.fps, start_frame=start, frames="weights" if extras else args.frames,
                        **controls_of(args))
         if getattr(args, "classes", False):
