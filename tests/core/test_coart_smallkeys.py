@@ -45,3 +45,16 @@ def test_all_channel_keys_are_the_same_on_either_path(monkeypatch, text, fps):
     python_path = keys.all_channel_keys(*args)
     assert python_path == numpy_path
     assert [type(v) for ch in python_path for k in ch for v in k] == [float] * (2 * sum(map(len, python_path)))
+
+
+def test_the_few_sample_rounds_in_python_keep_the_same_keys(monkeypatch):
+    rng = np.random.default_rng(11)
+    for trial in range(120):
+        c, n = int(rng.integers(1, 17)), int(rng.integers(3, 120))
+        y = np.stack([_random_channel(rng, (trial + k) % 4, n) for k in range(c)])
+        mand = rng.random((c, n)) < 0.1
+        tol = float(rng.choice([0.002, 0.01, 0.05]))
+        monkeypatch.setattr(keys, "FEW", -1)
+        want = keys.simplify_all(y, mand, tol)
+        monkeypatch.setattr(keys, "FEW", 10 ** 9)
+        assert (keys.simplify_all(y, mand, tol) == want).all(), trial

@@ -32,7 +32,10 @@ EXACT = 0.5 * 10 ** -DECIMALS
 BLOCK = 1 << 16  # samples per batch of channels (a long clip goes channel by channel)
 HANDLE = 2.5614  # Blender: an auto handle reaches 1/2.5614 of its interval in x (BKE_nurb_handle_calc)
 RATIO = 5.0      # ... but no longer than 5 x the handle on the other side
-SMALL = 512      # samples (frames x channels) up to which plain Python floats beat numpy (benchmarks/bench_plan.py)
+FEW = 24         # samples per round up to which the error is computed in Python floats
+SMALL = 400      # samples (frames x channels) up to which plain Python floats beat numpy (benchmarks/bench_plan.py)
+
+from .smallkeys import sample_errors, simplify_channel  # noqa: E402  (it reads the constants above)
 
 
 def turning_points(y: np.ndarray) -> np.ndarray:
@@ -40,7 +43,7 @@ def turning_points(y: np.ndarray) -> np.ndarray:
     keep = np.zeros(y.shape, dtype=bool)
     keep[..., 0] = keep[..., -1] = True
     if y.shape[-1] > 2:
-        d = np.sign(np.diff(y, axis=-1))
+        d = np.sign(y[..., 1:] - y[..., :-1])
         keep[..., 1:-1] = d[..., :-1] != d[..., 1:]   # not strictly monotone and not flat on both sides
     return keep
 
@@ -50,7 +53,7 @@ def significant(y: np.ndarray, keep: np.ndarray, tolerance: float, w: int = 3) -
     last axis (smaller wiggles are left to the error pass: dropping a key can never make the clamped curve
     overshoot)."""
     n = y.shape[-1]
-    pad = np.pad(y, [(0, 0)] * (y.ndim - 1) + [(w, w)], mode="edge")
+    pad = y[..., np.arange(-w, n + w).clip(0, n - 1)]   # edge-padded by w (np.pad's own overhead is large)
     # running min/max over the w+1 frames ending (left) or starting (right) at each frame
     lo_l, hi_l = pad[..., :n].copy(), pad[..., :n].copy()
     lo_r, hi_r = pad[..., 2 * w:].copy(), pad[..., 2 * w:].copy()
@@ -78,7 +81,7 @@ def _tangents(x: np.ndarray, y: np.ndarray, first: np.ndarray | None = None, las
         first, last = np.zeros(n, bool), np.zeros(n, bool)
         first[0] = last[-1] = True
     end = first | last
-    dx, dy = np.diff(x), np.diff(y)
+    dx, dy = x[1:] - x[:-1], y[1:] - y[:-1]
     hl0, hr0 = np.empty(n), np.empty(n)
     hl0[0], hl0[1:], hr0[:-1], hr0[-1] = 1.0, dx, dx, 1.0
     hl0, hr0 = np.where(first, hr0, hl0), np.where(last, hl0, hr0)  # an end key mirrors its one neighbour
@@ -149,6 +152,7 @@ class _Curves:
         self.xyt = np.stack([self.x, self.y, self.tol])
         self.last = np.zeros(c * n, dtype=bool)         # last sample of each curve
         self.last[n - 1::n] = True
+        self.first = self.x == 0
 
     def samples(self, idx, t):
         """The samples strictly inside key intervals ``t`` (sorted, unique; the span from one curve's last key
@@ -157,24 +161,53 @@ class _Curves:
         lo = idx[t] + 1
         cnt = idx[t + 1] - lo
         tot = int(cnt.sum())
-        g = np.repeat(np.arange(len(t)), cnt)
-        sub = np.arange(tot) - np.repeat(np.cumsum(cnt) - cnt - lo, cnt)
+        g = np.arange(len(t)).repeat(cnt)     # array methods: the np.* wrappers cost more than the work here
+        sub = np.arange(tot) - (cnt.cumsum() - cnt - lo).repeat(cnt)
         return t, sub, g
 
     def tangents(self, idx):
-        kx = self.x[idx]
-        first = kx == 0
-        return _tangents(kx, self.y[idx], first, self.last[idx])
+        """(key x, key y, _tangents) of the keys ``idx``."""
+        kx, ky = self.x[idx], self.y[idx]
+        return kx, ky, _tangents(kx, ky, self.first[idx], self.last[idx])
 
-    def errors(self, idx, tan, t, sub, g):
+    def errors(self, keyed, t, sub, g):
         """Error of the key curves at samples ``sub`` (in intervals t[g]): the linear error, and where that is
         within tolerance also the Bézier error (a sample already off on the line needs a key anyway); and the
-        tolerance there."""
-        xs, ys, ts = np.take(self.xyt, sub, axis=1)
-        bez, lin, live = _interp(_coefs(self.x[idx], self.y[idx], tan, t), g, xs, "bezier")
-        err = np.abs(lin - ys)
+        tolerance there. ``keyed``: tangents(idx).
+
+        The arithmetic of _coefs and _interp(..., "bezier") operation by operation (the same floats), but per
+        sample rather than per interval and then gathered (no stacking, ~40 numpy calls fewer per round); the
+        samples lie strictly inside their intervals, so 0 < r < 1 and _interp's clip of r is the identity."""
+        kx, ky, (m, hl, hr) = keyed
+        xs, ys, ts = self.xyt.take(sub, axis=1)
+        i0 = t[g]
+        i1 = i0 + 1
+        x0, y0, y1, m0, m1 = kx[i0], ky[i0], ky[i1], m[i0], m[i1]
+        h = kx[i1] - x0
+        a, b = hr[i0], hl[i1]
+        if len(sub) <= FEW:   # the last rounds: a few samples, cheaper as Python floats (the same arithmetic)
+            return np.array(sample_errors(*(v.tolist() for v in (x0, h, y0, y1, m0, m1, a, b, xs, ys, ts)))), ts
+        ca, cb = a / h, 1.0 - b / h
+        ya, yb = y0 + m0 * a, y1 - m1 * b
+        dy = y1 - y0
+        live = (dy != 0) | (m0 != 0) | (m1 != 0)
+        A = 3 * ca
+        B = 3 * cb - 6 * ca
+        C = 1 + A - 3 * cb
+        Y1, Y2, Y3 = 3 * (ya - y0), 3 * (y0 - 2 * ya + yb), dy + 3 * (ya - yb)
+        r = (xs - x0) / h
+        u = r.copy()
+        A2, C3 = B + B, C + C + C
+        for _ in range(3):
+            xu = ((C * u + B) * u + A) * u
+            dxu = (C3 * u + A2) * u + A
+            u -= (xu - r) / np.maximum(dxu, 1e-9)
+            np.maximum(u, 0.0, out=u)
+            np.minimum(u, 1.0, out=u)
+        bez = ((Y3 * u + Y2) * u + Y1) * u + y0
+        err = np.abs((y0 + dy * r) - ys)
         # the Bézier only where the line is within tolerance, and not on constant intervals
-        use = (err <= ts) & (live != 0)
+        use = (err <= ts) & live
         return np.where(use, np.maximum(err, np.abs(bez - ys)), err), ts
 
 
@@ -187,7 +220,7 @@ def _changed(tan, tan_old, is_new):
     same_m = m == tan_old[0]
     moved_l[old] = ~(same_m & (hl == tan_old[1]))      # what the interval to the left of a key uses
     moved_r[old] = ~(same_m & (hr == tan_old[2]))      # ... and the interval to its right
-    return np.flatnonzero(moved_r[:-1] | moved_l[1:])
+    return (moved_r[:-1] | moved_l[1:]).nonzero()[0]
 
 
 def simplify_all(y: np.ndarray, mandatory: np.ndarray, tolerance: float) -> np.ndarray:
@@ -204,10 +237,10 @@ def simplify_all(y: np.ndarray, mandatory: np.ndarray, tolerance: float) -> np.n
     keep = keep.ravel()
     tol = np.where(mandatory, EXACT, tolerance)  # constraint frames must come out exact
     cv = _Curves(y, tol)
-    idx = np.flatnonzero(keep)
-    tan = cv.tangents(idx)
+    idx = keep.nonzero()[0]
+    keyed = cv.tangents(idx)
     t, sub, g = cv.samples(idx, np.arange(len(idx) - 1))
-    err, ts = cv.errors(idx, tan, t, sub, g)
+    err, ts = cv.errors(keyed, t, sub, g)
     for _ in range(MAX_ROUNDS):
         # only samples just re-evaluated can be off: the others' intervals did not change
         excess = err - ts
@@ -217,17 +250,21 @@ def simplify_all(y: np.ndarray, mandatory: np.ndarray, tolerance: float) -> np.n
         # one new key per offending interval: the frame most beyond its tolerance (ties: all of them)
         step = np.empty(len(g), dtype=bool)
         step[0], step[1:] = True, g[1:] != g[:-1]
-        worst = np.maximum.reduceat(excess, np.flatnonzero(step))
-        new = sub[bad & (excess >= worst[np.cumsum(step) - 1])]
-        pos = np.searchsorted(idx, new) + np.arange(len(new))
-        idx = np.insert(idx, pos - np.arange(len(new)), new)
-        is_new = np.zeros(len(idx), dtype=bool)
+        worst = np.maximum.reduceat(excess, step.nonzero()[0])
+        new = sub[bad & (excess >= worst[step.cumsum() - 1])]
+        pos = idx.searchsorted(new) + np.arange(len(new))
+        is_new = np.zeros(len(idx) + len(new), dtype=bool)
         is_new[pos] = True
+        grown = np.empty(len(is_new), dtype=idx.dtype)    # np.insert(idx, pos - arange, new), cheaper
+        grown[pos] = new
+        grown[~is_new] = idx
+        idx = grown
         # recompute the error only on the intervals the new keys changed (their own two, and through the Bézier
         # handles at most one more on each side)
-        tan, tan_old = cv.tangents(idx), tan
-        t, sub, g = cv.samples(idx, _changed(tan, tan_old, is_new))
-        err, ts = cv.errors(idx, tan, t, sub, g)
+        tan_old = keyed[2]
+        keyed = cv.tangents(idx)
+        t, sub, g = cv.samples(idx, _changed(keyed[2], tan_old, is_new))
+        err, ts = cv.errors(keyed, t, sub, g)
     else:  # did not converge: keep every offending frame (always exact there)
         idx = np.union1d(idx, sub[err > ts])
     keep = np.zeros(c * n, dtype=bool)
@@ -280,10 +317,19 @@ def all_channel_keys(frames: np.ndarray, values: np.ndarray, mandatory: np.ndarr
         live = np.flatnonzero(~const)
         if len(live):
             keep[live] = simplify_all(y[live], mand[:, cols[live]].T, tolerance)
-        for row, kp, j in zip(y, keep, cols.tolist()):
-            idx = np.flatnonzero(kp)
-            out[j] = list(map(list, zip(map(fr_obj.__getitem__, idx.tolist()),
-                                        rounded_floats(row[idx], DECIMALS, top))))
+        codes = np.rint(y[keep] * 10.0 ** DECIMALS).astype(np.int64)   # what rounded_floats does, row by row
+        if len(codes) and (codes.min() < 0 or codes.max() > top):       # outside the table: plain floats
+            for row, kp, j in zip(y, keep, cols.tolist()):
+                idx = np.flatnonzero(kp)
+                out[j] = list(map(list, zip(map(fr_obj.__getitem__, idx.tolist()),
+                                            rounded_floats(row[idx], DECIMALS, top))))
+            continue
+        # all the block's keys at once: [frame, value] pairs in row order, then cut per channel
+        pairs = list(map(list, zip(map(fr_obj.__getitem__, keep.nonzero()[1].tolist()),
+                                   map(float_table(DECIMALS, top).__getitem__, codes.tolist()))))
+        ends = keep.sum(axis=1).cumsum().tolist()
+        for j, e0, e1 in zip(cols.tolist(), [0] + ends, ends):
+            out[j] = pairs[e0:e1]
     return out
 
 
@@ -291,7 +337,6 @@ def all_channel_keys(frames: np.ndarray, values: np.ndarray, mandatory: np.ndarr
 def _small_channel_keys(fr_obj: list, values: np.ndarray, mand: np.ndarray, tolerance: float, top: int):
     """all_channel_keys for a short clip through smallkeys.simplify_channel (the same keys, a few numpy calls in
     all); None when some value lies outside the shared-float table (the general path handles that)."""
-    from .smallkeys import simplify_channel
     n = len(fr_obj)
     y = np.round(np.asarray(values, float).T, DECIMALS)
     codes = np.rint(y * 10.0 ** DECIMALS).astype(np.int64)

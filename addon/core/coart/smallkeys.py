@@ -148,3 +148,34 @@ def simplify_channel(y: list, mand: list, tolerance: float) -> list:
     else:  # did not converge: keep every offending frame
         idx = sorted(set(idx) | {s for grp in groups for s, e in grp if e > 0})
     return idx
+
+
+def sample_errors(x0s, hs, y0s, y1s, m0s, m1s, hrs, hls, xs, ys, ts) -> list:
+    """keys._Curves.errors on a few samples given per sample (lists: the interval's x0, h, end values, end
+    slopes, handle lengths; the sample's x, y, tolerance): the error per sample. For the last rounds of the
+    greedy loop, where a handful of samples is left and numpy's per-call cost is all there is."""
+    out = []
+    for x0, h, y0, y1, m0, m1, a, b, xv, yv, tv in zip(x0s, hs, y0s, y1s, m0s, m1s, hrs, hls, xs, ys, ts):
+        dy = y1 - y0
+        r = (xv - x0) / h
+        err = abs((y0 + dy * r) - yv)
+        if err <= tv and (dy != 0 or m0 != 0 or m1 != 0):
+            ca, cb = a / h, 1.0 - b / h
+            ya, yb = y0 + m0 * a, y1 - m1 * b
+            A = 3 * ca
+            B = 3 * cb - 6 * ca
+            C = 1 + A - 3 * cb
+            A2, C3 = B + B, C + C + C
+            u = r
+            for _ in range(3):
+                dxu = (C3 * u + A2) * u + A
+                u -= ((((C * u + B) * u + A) * u) - r) / (dxu if dxu > 1e-9 else 1e-9)
+                if u < 0.0:
+                    u = 0.0
+                elif u > 1.0:
+                    u = 1.0
+            eb = abs((((dy + 3 * (ya - yb)) * u + 3 * (y0 - 2 * ya + yb)) * u + 3 * (ya - y0)) * u + y0 - yv)
+            if eb > err:
+                err = eb
+        out.append(err)
+    return out
