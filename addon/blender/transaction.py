@@ -43,6 +43,14 @@ def _remove_ids(ids) -> None:
         bpy.data.batch_remove(unused)
 
 
+def _forget_index(owner) -> None:
+    """keys.py keeps a lookup record of each owner's line tracks: after retagging or removing tracks here, it is
+    rebuilt in one pass on the next lookup."""
+    forget = getattr(keys, "forget_index", None)
+    if forget is not None:
+        forget(owner)
+
+
 def _nla_owners(obj) -> list:
     """The datablocks whose NLA tracks hold ``obj``'s lines: the Key (mouth and life) or the object (rigs, 2D
     mouths), and the head control's datablock (life)."""
@@ -65,6 +73,19 @@ def fresh_voices(reqs) -> set[str]:
             if not os.path.exists(path):
                 out.add(path)
     return out
+
+
+class _Named:
+    """A scene's strips by name, read once (collection.get by name is a linear search per call)."""
+    def __init__(self):
+        self.maps = {}
+
+    def get(self, sc, name):
+        m = self.maps.get(sc.name)
+        if m is None:
+            m = self.maps[sc.name] = {s.name: s for s in compat.strips(sc.sequence_editor)} \
+                if sc.sequence_editor is not None else {}
+        return m.get(name)
 
 
 class Run:
@@ -133,6 +154,7 @@ class Run:
                     _rename(t, _parked_name(t.name))
                     _rename(act, _parked_name(act.name))
                     break
+        _forget_index(owner)
 
     def _park_markers(self, owner, name) -> None:
         rec = owner.get(markers.RECORD)
@@ -225,13 +247,14 @@ class Run:
             for tr in [tr for tr in ad.nla_tracks if len(tr.strips) and tr.strips[0].action is not None
                        and tr.strips[0].action.as_pointer() in ptrs]:
                 ad.nla_tracks.remove(tr)
+            _forget_index(owner)
         _remove_ids(acts)
-        sounds = []
+        sounds, named = [], _Named()
         for sc, pname, name, lid, owner, *_ in self.strips:
             if not kept(owner, lid):
                 continue
             coll = compat.strips(sc.sequence_editor)
-            s = coll.get(pname)
+            s = named.get(sc, pname)
             if s is None:
                 continue
             snd = getattr(s, "sound", None)
@@ -260,6 +283,9 @@ class Run:
         self._sweep_new(self.ids)
         self._unpark(lambda name, lid: True)
         self._restore_texts(lambda name, lid: True)
+        for obj in self.objs.values():
+            if targets.is_other(obj):     # a rig's / 2D mouth's properties no track drives go back to rest
+                targets.after_clear(obj)
         sc = self.scene
         sc.frame_start, sc.frame_end = self.range   # end first could be refused when start > end: set both
         sc.frame_start, sc.frame_end = self.range
@@ -351,6 +377,7 @@ class Run:
                 if entry is not None:
                     t.mute = entry[7]
                     _rename(t, entry[5])
+            _forget_index(owner)
         for owner, act, prop, lid, name, tname, aname, mute in self.tracks:
             if which(name, lid):
                 act[prop] = lid
@@ -361,11 +388,11 @@ class Run:
                 rec[markers._slot(lid)] = [{"name": str(r["name"]), "frame": int(r["frame"])}
                                            for r in rec[markers._slot(PARK + lid)]]
                 del rec[markers._slot(PARK + lid)]
-        back = set()
+        back, named = set(), _Named()
         for sc, pname, name, lid, owner, channel, mute, kind in self.strips:
             if not which(owner, lid):
                 continue
-            s = compat.strips(sc.sequence_editor).get(pname)
+            s = named.get(sc, pname)
             if s is None:
                 continue
             s[keys.LINE_PROP] = lid

@@ -216,6 +216,39 @@ def test_make_editable_is_undone_when_a_later_step_fails(ui_registered, tmp_path
     assert sorted(k.name for k in bpy.data.shape_keys) == keys_before
 
 
+def _scene_state():
+    """Every character's tracks, the strips, markers, stored timings and sounds (for runs over several faces)."""
+    scene = bpy.context.scene
+    return {"keys": {k.name: _tracks(k) for k in bpy.data.shape_keys},
+            "actions": sorted(a.name for a in bpy.data.actions), "sounds": sorted(s.name for s in bpy.data.sounds),
+            "scenes": {sc.name: _strips(sc) for sc in bpy.data.scenes},
+            "markers": sorted((m.name, m.frame) for m in scene.timeline_markers),
+            "texts": {t.name: t.as_string() for t in bpy.data.texts if t.name.startswith("Lafal")},
+            "range": (scene.frame_start, scene.frame_end)}
+
+
+def test_one_line_regenerated_and_failing_keeps_its_earlier_version(face, monkeypatch):
+    bpy.context.scene.lafal.text_source = "FIELD"
+    assert bpy.ops.lafal.generate(text="apa kabar", line_id="one") == {"FINISHED"}
+    before = snapshot(face)
+    monkeypatch.setattr(timings_store, "remember", lambda *a, **k: (_ for _ in ()).throw(OSError(28, "disk full")))
+    assert "disk full" in _error(text="baik sekali hari ini", line_id="one")
+    assert snapshot(face) == before
+
+
+def test_a_script_of_two_speakers_failing_part_way_leaves_both_as_they_were(face, monkeypatch):
+    siti, budi = make_test_face("Siti"), make_test_face("Budi")
+    bpy.context.scene.lafal.target = siti
+    _script([f"{'Siti' if i % 2 else 'Budi'}: {t}" for i, t in enumerate(OLD)])
+    assert bpy.ops.lafal.generate() == {"FINISHED"}
+    assert keys.line_ids(siti.data.shape_keys) and keys.line_ids(budi.data.shape_keys)
+    before = _scene_state()
+    _script([f"{'Siti' if i % 2 else 'Budi'}: {t}" for i, t in enumerate(NEW)])
+    _on_third(monkeypatch, sound, "add_line")
+    _error()
+    assert _scene_state() == before
+
+
 # the modal run (a long script from the UI) ---------------------------------------------------------------------
 class _WM:
     def progress_update(self, v):
