@@ -6,23 +6,27 @@ from __future__ import annotations
 import math
 
 from ..errors import LafalInputError
+from . import files
 from .assemble import WordSpan, is_phoneme_label, is_silence
 
 
 def read(text: str) -> list[WordSpan]:
     rows = []
-    for n, line in enumerate(text.splitlines(), 1):
+    for n, line in enumerate(files.lines(text), 1):
         if not line.strip() or line.startswith("\\") or line.startswith("\t"):
             continue
+        files.count(len(rows), "labels")
         parts = line.split("\t")
         if len(parts) < 2:
             raise LafalInputError(f"Line {n} of the label track is not 'start<TAB>end<TAB>label'.")
         try:
             a, b = float(parts[0]), float(parts[1])
-        except ValueError:
+        except (ValueError, OverflowError):
             raise LafalInputError(f"Line {n} of the label track does not start with two times in seconds.") from None
         if not (math.isfinite(a) and math.isfinite(b)) or a < 0 or b < a:
-            raise LafalInputError(f"Line {n} of the label track has an impossible span {parts[0]}–{parts[1]}.")
+            raise LafalInputError(f"Line {n} of the label track has an impossible span {files.show(parts[0])}–"
+                                  f"{files.show(parts[1])}.")
+        files.seconds(b, f"label end on line {n}")
         rows.append([a, b, parts[2].strip() if len(parts) > 2 else ""])
     if not rows:
         raise LafalInputError("The label track has no labels.")

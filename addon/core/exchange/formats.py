@@ -5,7 +5,7 @@ import json
 import os
 
 from ..errors import LafalInputError
-from . import assemble, audacity, captions, moho, papagayo, rhubarb
+from . import assemble, audacity, captions, files, moho, papagayo, rhubarb
 
 EXPORTS = ("rhubarb-tsv", "rhubarb-json", "rhubarb-xml", "moho", "pg2", "pgo", "srt", "vtt", "audacity", "analysis",
            "animation")
@@ -58,7 +58,7 @@ def detect(path: str, text: str) -> str:
         return "rhubarb-json"
     if head.startswith("<"):
         return "rhubarb-xml"
-    first = next((ln for ln in text.splitlines() if ln.strip()), "")
+    first = next((ln for ln in files.lines(text) if ln.strip()), "")
     cells = first.split("\t")
     if len(cells) >= 3:
         return "audacity"
@@ -71,11 +71,7 @@ def detect(path: str, text: str) -> str:
 def read_text(path: str) -> str:
     """The file's text: UTF-8 (a byte-order mark is skipped), else Windows-1252 — what Papagayo 1.x on Windows
     and old tools write; a binary file (a NUL byte) is refused."""
-    try:
-        with open(path, "rb") as fh:
-            raw = fh.read()
-    except OSError as exc:
-        raise LafalInputError(f"Cannot read {path}: {exc.strerror or exc}.") from None
+    raw = files.read_bytes(path)       # regular files only, at most files.MAX_BYTES
     if b"\0" in raw[:4096]:
         raise LafalInputError(f"{path} is not a text file (a sound or a project of another kind?).")
     try:

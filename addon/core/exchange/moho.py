@@ -9,14 +9,17 @@ from __future__ import annotations
 
 import functools
 import math
+import re
 
 from .. import tables
 from ..coart.controls import check_fps
 from ..errors import LafalInputError
+from . import files
 from .cues import MouthCue, mouth_cues
 from .shapes import PRESTON_BLAIR, RHUBARB_SHAPES
 
 HEADER = "MohoSwitch1"
+_FRAME = re.compile(r"[0-9]{1,12}")     # ASCII digits only: str.isdigit also takes '²' and '١', int() then fails
 
 
 def frame_of(seconds: float, fps: float) -> int:
@@ -41,16 +44,23 @@ def write(analysis: dict, fps: float = 24.0, names: str = "preston_blair") -> st
 def read(text: str, fps: float = 24.0) -> list[MouthCue]:
     """Switch keys → cues in seconds (each lasts until the next key; the last is zero-length)."""
     fps = check_fps(fps)
-    rows = [ln.split() for ln in text.splitlines() if ln.strip()]
+    rows = [ln.split() for ln in files.lines(text) if ln.strip()]
     if not rows or rows[0] != [HEADER]:
         raise LafalInputError("A Moho switch file starts with the line MohoSwitch1.")
-    keys = []
+    files.count(len(rows) - 1, "switch keys")
+    keys, last = [], 0
     for n, r in enumerate(rows[1:], 2):
-        if len(r) != 2 or not r[0].isdigit():
-            raise LafalInputError(f"Line {n} of the Moho switch file is not 'frame name'.")
+        if len(r) != 2 or not _FRAME.fullmatch(r[0]):
+            raise LafalInputError(f"Line {n} of the Moho switch file is not 'frame name' (a frame of 1 to 12 "
+                                  "digits 0-9, a space, a mouth name).")
         if r[1] not in PRESTON_BLAIR and r[1] not in RHUBARB_SHAPES:
-            raise LafalInputError(f"Unknown mouth {r[1]!r} on line {n} of the Moho switch file.")
-        keys.append(((int(r[0]) - 1) / fps, r[1]))
+            raise LafalInputError(f"Unknown mouth {files.show(r[1])} on line {n} of the Moho switch file.")
+        f = int(r[0])
+        if f < last:
+            raise LafalInputError(f"Line {n} of the Moho switch file goes back to frame {f} after frame {last}; "
+                                  "the frames must increase.")
+        last = f
+        keys.append((files.seconds(max(f - 1, 0) / fps, f"time of frame {f} (line {n})"), r[1]))
     return [MouthCue(a, b, v) for (a, v), (b, _) in zip(keys, keys[1:] + [keys[-1]])]
 
 

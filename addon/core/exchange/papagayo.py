@@ -17,7 +17,7 @@ import os
 from ..coart import timings as _timings
 from ..coart.controls import check_fps
 from ..errors import LafalInputError
-from . import shapes
+from . import files, shapes
 from .assemble import WordSpan
 
 NO_SOUND = "no_sound.wav"   # the sound path written when the line has none (see sound_name)
@@ -82,8 +82,17 @@ def _words_of(phrases, fps: float) -> list[WordSpan]:
     flat = []
     for ph in phrases:
         for w in ph["words"]:
-            frames = [(int(p["frame"]), str(p["text"])) for p in w.get("phonemes", [])]
-            flat.append((str(w["text"]), int(w["start_frame"]), int(w["end_frame"]), frames))
+            text = w["text"]
+            if not isinstance(text, str):
+                raise LafalInputError(f"A word's text in the Papagayo file is not text ({files.show(text)}).")
+            files.count(len(flat), "words")
+            frames = [(files.frame(p["frame"], f"phoneme frame in {text!r}"), str(p["text"]))
+                      for p in w.get("phonemes", [])]
+            a = files.frame(w["start_frame"], f"start frame of {text!r}")
+            b = files.frame(w["end_frame"], f"end frame of {text!r}")
+            for f in [a, b] + [f for f, _ in frames]:
+                files.seconds(max(f, 0) / fps, f"time of {text!r}")   # negative: the span check names it
+            flat.append((text, a, b, frames))
     out = []
     for k, (text, a, b, frames) in enumerate(flat):
         end = (max(b, a) + 1) / fps
@@ -96,16 +105,16 @@ def _words_of(phrases, fps: float) -> list[WordSpan]:
 
 def read_pg2(text: str, voice: str | None = None) -> tuple[list[WordSpan], float, float]:
     """(word spans, fps, sound duration in seconds) of a .pg2 document's voice (the first, or the one named)."""
+    doc = files.loads_json(text, "Papagayo .pg2 file")
     try:
-        doc = json.loads(text)
         fps = check_fps(float(doc["fps"]))
         voices = doc["voices"]
         v = _pick(voices, voice, lambda x: x["name"])
         spans = _words_of(v["phrases"], fps)
-        duration = float(doc.get("sound_duration", 0)) / fps
-    except json.JSONDecodeError as exc:
-        raise LafalInputError(f"The Papagayo .pg2 file is not valid JSON ({exc}).") from None
-    except (KeyError, TypeError, ValueError, IndexError):
+        duration = files.seconds(float(doc.get("sound_duration", 0)) / fps, "sound duration")
+    except LafalInputError:      # a sentence of its own (a LafalInputError is also a ValueError)
+        raise
+    except (KeyError, TypeError, ValueError, IndexError, AttributeError, OverflowError):
         raise LafalInputError("The Papagayo .pg2 file lacks fps, voices, phrases, words or phoneme frames.") \
             from None
     return _nonempty(spans), fps, duration
@@ -130,14 +139,14 @@ def _nonempty(spans):
 
 def read_pgo(text: str, voice: str | None = None) -> tuple[list[WordSpan], float, float]:
     """(word spans, fps, duration) of a .pgo document ("lipsync version 1")."""
-    lines = iter(text.splitlines())
+    lines = iter(files.lines(text))
     nxt = lambda: next(lines).strip()  # noqa: E731
     try:
         if not nxt().startswith("lipsync version"):
             raise LafalInputError("A Papagayo .pgo file starts with 'lipsync version 1'.")
         nxt()                                   # sound path
         fps = check_fps(float(nxt()))
-        duration = int(nxt()) / fps
+        duration = files.seconds(files.frame(nxt(), "sound duration") / fps, "sound duration")
         voices = []
         for _ in range(int(nxt())):
             name, _text = nxt(), nxt()
@@ -157,6 +166,8 @@ def read_pgo(text: str, voice: str | None = None) -> tuple[list[WordSpan], float
             voices.append({"name": name, "phrases": phrases})
     except StopIteration:
         raise LafalInputError("The Papagayo .pgo file ends too early.") from None
+    except LafalInputError:
+        raise
     except (ValueError, IndexError):
         raise LafalInputError("The Papagayo .pgo file has a malformed line (a count or frame is not a number).") \
             from None
@@ -175,10 +186,10 @@ def voice_names(text: str, fmt: str) -> list[str]:
     """The voices (characters) of a .pg2 or .pgo document, in order."""
     if fmt == "pg2":
         try:
-            return [str(v["name"]) for v in json.loads(text)["voices"]]
-        except (json.JSONDecodeError, KeyError, TypeError):
+            return [str(v["name"]) for v in files.loads_json(text, "Papagayo .pg2 file")["voices"]]
+        except (KeyError, TypeError, AttributeError):
             raise LafalInputError("The Papagayo .pg2 file lacks its voices.") from None
-    lines = text.splitlines()
+    lines = files.lines(text)
     try:
         n, k, names = int(lines[4]), 5, []
         for _ in range(n):
@@ -200,12 +211,13 @@ def write_pgo(analysis: dict, fps: float = 24.0, voice: str = "Voice 1", sound_p
     if float(doc["fps"]) != int(doc["fps"]):
         raise LafalInputError(f"A .pgo file stores whole frames per second; {fps:g} fps needs .pg2.")
     v = doc["voices"][0]
-    out = ["lipsync version 1", doc["sound_path"], str(int(doc["fps"])), str(doc["sound_duration"]), "1",
-           f"\t{v['name']}", "\t" + v["text"].replace("\n", "|"), f"\t{len(v['phrases'])}"]
+    one = lambda t: " ".join(str(t).split()) or "-"  # noqa: E731  (a line break would end the field early)
+    out = ["lipsync version 1", one(doc["sound_path"]), str(int(doc["fps"])), str(doc["sound_duration"]), "1",
+           f"\t{one(v['name'])}", "\t" + one(v["text"].replace("\n", "|")), f"\t{len(v['phrases'])}"]
     for ph in v["phrases"]:
-        out += [f"\t\t{ph['text']}", f"\t\t{ph['start_frame']}", f"\t\t{ph['end_frame']}",
+        out += [f"\t\t{one(ph['text'])}", f"\t\t{ph['start_frame']}", f"\t\t{ph['end_frame']}",
                 f"\t\t{len(ph['words'])}"]
         for w in ph["words"]:
-            out.append(f"\t\t\t{w['text']} {w['start_frame']} {w['end_frame']} {len(w['phonemes'])}")
+            out.append(f"\t\t\t{one(w['text'])} {w['start_frame']} {w['end_frame']} {len(w['phonemes'])}")
             out += [f"\t\t\t\t{p['frame']} {p['text']}" for p in w["phonemes"]]
     return "\n".join(out) + "\n"

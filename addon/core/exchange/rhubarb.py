@@ -9,11 +9,12 @@ Times are seconds with two decimals, as Rhubarb's formatDuration writes them. Sh
 from __future__ import annotations
 
 import json
-import math
-import xml.etree.ElementTree as ET
+import re
+import xml.parsers.expat
 from xml.sax.saxutils import escape
 
 from ..errors import LafalInputError
+from . import files
 from .cues import MouthCue, mouth_cues
 from .shapes import RHUBARB_SHAPES, restrict
 
@@ -36,8 +37,13 @@ def write_json(analysis: dict, sound_file: str = "", extended: str = "GHX") -> s
             f"    \"duration\": {_t(cues[-1].end)}\n  }},\n  \"mouthCues\": [\n{body}\n  ]\n}}\n")
 
 
+# characters XML 1.0 does not allow at all (not even escaped): a sound name with them would make the file unreadable
+_NOT_XML = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ufffe\uffff\ud800-\udfff]")
+
+
 def write_xml(analysis: dict, sound_file: str = "", extended: str = "GHX") -> str:
     cues = mouth_cues(analysis, extended=extended)
+    sound_file = _NOT_XML.sub("", sound_file)
     rows = "\n".join(f'    <mouthCue start="{_t(c.start)}" end="{_t(c.end)}">{c.value}</mouthCue>' for c in cues)
     return ('<?xml version="1.0" encoding="utf-8"?>\n<rhubarbResult>\n  <metadata>\n'
             f"    <soundFile>{escape(sound_file)}</soundFile>\n    <duration>{_t(cues[-1].end)}</duration>\n"
@@ -47,18 +53,17 @@ def write_xml(analysis: dict, sound_file: str = "", extended: str = "GHX") -> st
 def _num(v, what: str) -> float:
     try:
         x = float(v)
-    except (TypeError, ValueError):
-        raise LafalInputError(f"The Rhubarb file has a non-numeric {what} ({v!r}).") from None
-    if not math.isfinite(x) or x < 0:
-        raise LafalInputError(f"The Rhubarb file has an impossible {what} ({v!r}).")
-    return x
+    except (TypeError, ValueError, OverflowError):
+        raise LafalInputError(f"The Rhubarb file has a non-numeric {what} ({files.show(v)}).") from None
+    return files.seconds(x, what)
 
 
 def _check(cues: list[MouthCue]) -> list[MouthCue]:
     last = 0.0
     for c in cues:
         if c.value not in RHUBARB_SHAPES:
-            raise LafalInputError(f"Unknown Rhubarb mouth shape {c.value!r} at {c.start:g} s; expected A–H or X.")
+            raise LafalInputError(f"Unknown Rhubarb mouth shape {files.show(c.value)} at {c.start:g} s; "
+                                  "expected A–H or X.")
         if c.end < c.start or c.start < last - 0.005:
             raise LafalInputError(f"The Rhubarb cues must follow each other in time (at {c.start:g} s).")
         last = c.end
@@ -67,9 +72,10 @@ def _check(cues: list[MouthCue]) -> list[MouthCue]:
 
 def read_tsv(text: str) -> list[MouthCue]:
     rows = []
-    for n, line in enumerate(text.splitlines(), 1):
+    for n, line in enumerate(files.lines(text), 1):
         if not line.strip():
             continue
+        files.count(len(rows), "mouth cues")
         parts = line.split("\t") if "\t" in line else line.split()
         if len(parts) < 2:
             raise LafalInputError(f"Line {n} of the Rhubarb TSV is not 'time<TAB>shape'.")
@@ -83,28 +89,64 @@ def read_tsv(text: str) -> list[MouthCue]:
 
 
 def read_json(text: str) -> list[MouthCue]:
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise LafalInputError(f"The Rhubarb JSON is not valid JSON ({exc}).") from None
+    data = files.loads_json(text, "Rhubarb JSON")
     cues = data.get("mouthCues") if isinstance(data, dict) else None
     if not isinstance(cues, list):
         raise LafalInputError("The Rhubarb JSON has no \"mouthCues\" list.")
+    files.count(len(cues), "mouth cues")
     out = []
     for c in cues:
         if not isinstance(c, dict):
             raise LafalInputError("Every Rhubarb mouth cue must be an object with start, end and value.")
-        out.append(MouthCue(_num(c.get("start"), "cue start"), _num(c.get("end"), "cue end"), str(c.get("value"))))
+        value = c.get("value")
+        if not isinstance(value, str):
+            raise LafalInputError(f"A Rhubarb mouth cue's value must be a shape letter, not {files.show(value)}.")
+        out.append(MouthCue(_num(c.get("start"), "cue start"), _num(c.get("end"), "cue end"), value))
     return _check(out)
 
 
-def read_xml(text: str) -> list[MouthCue]:
+def _refuse_dtd(*_args):
+    # no DOCTYPE, so no entities: neither a billion laughs nor an external file can be expanded (Rhubarb writes none)
+    raise LafalInputError("The Rhubarb XML has a DOCTYPE (entity declarations); Rhubarb's results have none, "
+                          "so it is refused.")
+
+
+def _xml_cues(text: str) -> list[tuple[dict, str]]:
+    """[(attributes, text)] of the <mouthCue> elements, parsed by expat with DOCTYPE and entities refused."""
+    found: list[tuple[dict, list]] = []
+    open_cue: list = []
+
+    def start(name, attrs):
+        if name == "mouthCue":
+            files.count(len(found), "mouth cues")
+            found.append((attrs, []))
+            open_cue.append(True)
+
+    def end(name):
+        if name == "mouthCue" and open_cue:
+            open_cue.pop()
+
+    def chars(data):
+        if open_cue:
+            found[-1][1].append(data)
+
+    p = xml.parsers.expat.ParserCreate()
+    p.StartDoctypeDeclHandler = _refuse_dtd
+    p.EntityDeclHandler = _refuse_dtd
+    p.ExternalEntityRefHandler = _refuse_dtd
+    p.SetParamEntityParsing(xml.parsers.expat.XML_PARAM_ENTITY_PARSING_NEVER)
+    p.StartElementHandler, p.EndElementHandler, p.CharacterDataHandler = start, end, chars
     try:
-        root = ET.fromstring(text.encode("utf-8") if isinstance(text, str) else text)
-    except ET.ParseError as exc:
-        raise LafalInputError(f"The Rhubarb XML is not valid XML ({exc}).") from None
-    out = [MouthCue(_num(e.get("start"), "cue start"), _num(e.get("end"), "cue end"), (e.text or "").strip())
-           for e in root.iter("mouthCue")]
+        p.Parse(text.encode("utf-8", "replace") if isinstance(text, str) else text, True)
+    except xml.parsers.expat.ExpatError as exc:
+        raise LafalInputError(f"The Rhubarb XML is not valid XML ({xml.parsers.expat.errors.messages[exc.code]}, "
+                              f"line {exc.lineno}).") from None
+    return [(a, "".join(t)) for a, t in found]
+
+
+def read_xml(text: str) -> list[MouthCue]:
+    out = [MouthCue(_num(a.get("start"), "cue start"), _num(a.get("end"), "cue end"), t.strip())
+           for a, t in _xml_cues(text)]
     if not out:
         raise LafalInputError("The Rhubarb XML has no <mouthCue> elements.")
     return _check(out)

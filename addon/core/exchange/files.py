@@ -1,0 +1,145 @@
+"""The exchange files as hostile input and careful output: bounded reading (regular files only, a size and item
+limit, JSON without recursion or giant-integer errors, times within a day, lines split only at newlines) and
+writing that either replaces the target whole or leaves it as it was (a temporary file in the target's folder,
+created exclusively, renamed over it)."""
+from __future__ import annotations
+
+import json
+import math
+import os
+import stat
+import tempfile
+
+from .. import validate
+from ..errors import LafalInputError
+
+MAX_BYTES = 64 * 2 ** 20              # one exchange file: far above any real lip-sync document
+MAX_ITEMS = validate.MAX_PHONEMES     # cues, labels, words or phonemes in one file
+MAX_SECONDS = validate.MAX_SECONDS
+
+
+def show(value) -> str:
+    """A bad value, short enough for a one-line message."""
+    if isinstance(value, str) and len(value) > 40:
+        return repr(value[:37] + "...")
+    return validate._show(value)
+
+
+def lines(text: str) -> list[str]:
+    """The lines of a file: only \\n, \\r\\n and a lone \\r (old Mac files) end one — str.splitlines would also
+    split at U+2028, form feeds and \\x1c-\\x1e, \\x85 inside a label."""
+    return text.replace("\r\n", "\n").replace("\r", "\n").split("\n")
+
+
+def count(n: int, what: str) -> None:
+    if n > MAX_ITEMS:
+        raise LafalInputError(f"The file has more than {MAX_ITEMS:,} {what}; split it into shorter lines.")
+
+
+def seconds(x: float, what: str) -> float:
+    """A time in seconds from a file: finite, not negative, at most a day."""
+    if not math.isfinite(x) or x < 0:
+        raise LafalInputError(f"The file has an impossible {what} ({show(x)}).")
+    if x > MAX_SECONDS:
+        raise LafalInputError(f"The file's {what} ({x:.6g} s) is beyond {MAX_SECONDS // 3600} hours.")
+    return x
+
+
+def frame(value, what: str) -> int:
+    """A whole frame number from a file (an int, an integral float or a string of ASCII digits)."""
+    if isinstance(value, str) and value.strip().lstrip("-").isascii() and value.strip().lstrip("-").isdigit() \
+            and len(value.strip()) <= 12:
+        return int(value)
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise LafalInputError(f"The file's {what} is not a frame number ({show(value)}).")
+    if isinstance(value, float) and (not math.isfinite(value) or value != int(value)):
+        raise LafalInputError(f"The file's {what} is not a whole frame number ({show(value)}).")
+    if abs(value) > 10 ** 12:
+        raise LafalInputError(f"The file's {what} ({show(value)}) is far beyond any sound's length.")
+    return int(value)
+
+
+def loads_json(text: str, what: str):
+    """json.loads with every failure as one sentence (bad syntax, nesting too deep, a 5000-digit integer)."""
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise LafalInputError(f"The {what} is not valid JSON ({exc.msg}, line {exc.lineno}).") from None
+    except RecursionError:
+        raise LafalInputError(f"The {what} is nested too deeply to be a lip-sync document.") from None
+    except ValueError as exc:    # an integer of more than 4300 digits
+        raise LafalInputError(f"The {what} is not valid JSON ({str(exc).split(';')[0]}).") from None
+
+
+def read_bytes(path: str) -> bytes:
+    """The bytes of a regular file of at most MAX_BYTES (a FIFO, device or folder is refused without opening
+    it: a FIFO would wait for a writer, /dev/zero never ends)."""
+    try:
+        st = os.stat(path)
+    except OSError as exc:
+        raise LafalInputError(f"Cannot read {path}: {exc.strerror or exc}.") from None
+    if stat.S_ISDIR(st.st_mode):
+        raise LafalInputError(f"{path} is a folder, not a timings file.")
+    if not stat.S_ISREG(st.st_mode):
+        raise LafalInputError(f"{path} is not a regular file (a device, pipe or socket).")
+    if st.st_size > MAX_BYTES:
+        raise LafalInputError(f"{path} is too big ({st.st_size / 2 ** 20:.0f} MB) for a timings file "
+                              f"(at most {MAX_BYTES // 2 ** 20} MB).")
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+        with os.fdopen(fd, "rb") as fh:
+            raw = fh.read(MAX_BYTES + 1)
+    except OSError as exc:
+        raise LafalInputError(f"Cannot read {path}: {exc.strerror or exc}.") from None
+    if len(raw) > MAX_BYTES:
+        raise LafalInputError(f"{path} is too big for a timings file (at most {MAX_BYTES // 2 ** 20} MB).")
+    return raw
+
+
+def write_text(path: str, text: str) -> None:
+    """Write ``text`` (UTF-8, \\n line ends) to ``path``: a regular file is replaced whole (through a temporary
+    file beside it, keeping an existing file's mode), or left as it was on any failure; a device or pipe
+    (/dev/null, /dev/stdout, a shell's process substitution) is written in place; a folder is refused."""
+    try:
+        data = text.encode("utf-8")
+    except UnicodeEncodeError:
+        raise LafalInputError(f"Cannot write {path}: the text holds characters that are not valid UTF-8 "
+                              "(a name or text given as bytes of another encoding?).") from None
+    if path.endswith(("/", os.sep)) or os.path.isdir(path):
+        raise LafalInputError(f"Cannot write {path.rstrip('/')}: it is a folder; give a file name.")
+    real = os.path.realpath(path)          # write through a symlink the user named, as editors do
+    try:
+        st = os.stat(real)
+    except FileNotFoundError:
+        st = None
+    except OSError as exc:
+        raise LafalInputError(f"Cannot write {path}: {exc.strerror or exc}.") from None
+    if st is not None and not stat.S_ISREG(st.st_mode):
+        try:
+            with open(real, "wb") as fh:
+                fh.write(data)
+        except OSError as exc:
+            raise LafalInputError(f"Cannot write {path}: {exc.strerror or exc}.") from None
+        return
+    folder, name = os.path.split(real)
+    tmp = None
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=".part", dir=folder or ".")
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+        if st is not None:
+            os.chmod(tmp, stat.S_IMODE(st.st_mode))
+        else:
+            umask = os.umask(0)
+            os.umask(umask)
+            os.chmod(tmp, 0o666 & ~umask)
+        os.replace(tmp, real)
+        tmp = None
+    except OSError as exc:
+        raise LafalInputError(f"Cannot write {path}: {exc.strerror or exc}.") from None
+    finally:
+        if tmp is not None:
+            try:
+                os.unlink(tmp)
+            except OSError:
+                pass
