@@ -103,6 +103,7 @@ class Run:
         self.props: list[tuple] = []               # (holder, prop, value or None): records the run may create
         self.had_ad: list[tuple] = []              # (datablock, had animation data)
         self.open = False
+        self.parked_all = False
 
     # --- begin: park the earlier versions -----------------------------------------------------------------------
     def begin(self, pairs) -> None:
@@ -137,6 +138,7 @@ class Run:
             self._park_markers(key, name)
         self.props.append((sc, sound.RECORD, None if rec is None else True))
         self._park_strips()
+        self.parked_all = True   # from here on everything under a run's line id is the run's (_sweep_new)
 
     def _park_tracks(self, owner, name) -> None:
         ad = owner.animation_data
@@ -280,6 +282,10 @@ class Run:
         self.voices = set()
 
     def _take_back(self) -> None:
+        if not self.parked_all:   # begin() failed part-way: nothing was written, only put back what it parked
+            self._unpark(lambda name, lid: True)
+            self._restore_mesh()
+            return
         self._sweep_new(self.ids)
         self._unpark(lambda name, lid: True)
         self._restore_texts(lambda name, lid: True)
@@ -306,12 +312,17 @@ class Run:
             ad = owner.animation_data
             if not had and ad is not None and not len(ad.nla_tracks) and ad.action is None and not len(ad.drivers):
                 owner.animation_data_clear()
+        self._restore_mesh()
+
+    def _restore_mesh(self) -> None:
+        """A mesh override made by make_editable goes; the object shows the linked mesh again."""
         for name, (mesh, _) in self.meshes.items():
             obj = self.objs[name]
             made = obj.data
             if made is not None and made != mesh:
                 made.user_remap(mesh)
                 bpy.data.meshes.remove(made)
+        self.meshes.clear()
 
     # --- helpers ------------------------------------------------------------------------------------------------
     def _sweep_new(self, ids_of) -> None:

@@ -73,9 +73,14 @@ class GenerateJob:
     def cancel(self, keep: bool) -> None:
         """Stop: ``keep`` keeps the lines written so far (the others stay as they were), else the scene goes
         back to how it was before the run."""
-        if keep:
-            self.run.commit(done=self.written)
-        else:
-            self.run.rollback()
+        try:
+            if keep:
+                self.run.commit(done=self.written)
+            else:
+                self.run.rollback()
+        except Exception as exc:   # never a traceback; say that the scene may not be as it was
+            self.error = (f"{self.error} " if self.error else "") + \
+                f"Lafal could not take the run back completely ({why(exc)}); use Undo."
+        if not keep:
             self.written.clear()
             self.results.clear()

@@ -178,6 +178,17 @@ def test_ctrl_c_in_a_run_takes_back_the_run_and_is_raised(face, monkeypatch):
     assert snapshot(face) == before
 
 
+def test_a_failure_while_the_earlier_versions_are_set_aside_loses_none_of_them(face, monkeypatch):
+    from addon.blender import transaction
+    _script(OLD)
+    assert bpy.ops.lafal.generate() == {"FINISHED"}
+    before = snapshot(face)
+    _script(NEW)
+    monkeypatch.setattr(transaction.Run, "_park_strips", lambda self: (_ for _ in ()).throw(MemoryError()))
+    _error()
+    assert snapshot(face) == before
+
+
 def test_a_start_frame_overflow_on_line_3_is_refused_before_any_write(face, monkeypatch):
     _script(OLD)
     assert bpy.ops.lafal.generate() == {"FINISHED"}
