@@ -1,11 +1,14 @@
 """Many dialogue lines on one face: write and Clear All time for 1,000 (baseline) and 10,000 lines, the per-line
 planning (core) time, and the shot-overlap check of a batch — linear means the 10x run takes about 10x.
 
-    python benchmarks/bench_lines.py [--lines 10000] [--base 1000] [--full]
+    python benchmarks/bench_lines.py [--lines 10000] [--base 1000] [--full] [--skip-write]
 
 Lines are planned once from the ten Table-5 sentences and written again under new ids and start frames (the write
-path is the one generate and the batch use: keys, sound/markers bookkeeping, stored timings). ``--full`` also runs
-``bpy.ops.lafal.generate`` on a Text block of --lines lines end to end (core planning included: minutes).
+path is the one generate and the batch use: keys, sound/markers bookkeeping, stored timings, life), on the test
+face without and with blink/brow keys (life tracks: two NLA tracks a line). ``--full`` also runs
+``bpy.ops.lafal.generate`` end to end (core planning included: minutes) on a Text block of DISTINCT lines: pieces of
+1-8 words of the Table-5 sentences, each with a made-up counter word, so no two lines are equal. Wall and CPU
+(process) time are printed: the machine may be shared, CPU time is the steadier figure.
 """
 from __future__ import annotations
 
@@ -26,12 +29,26 @@ from addon.blender import keys, line, mapping  # noqa: E402
 
 SENTENCES = [s.strip() for s in (ROOT / "tests" / "data" / "table5_sentences.txt").read_text(encoding="utf-8")
              .splitlines() if s.strip() and not s.startswith("#")]
+LIFE_KEYS = ["AU45_Blink", "AU1_InnerBrowRaiser", "AU2_OuterBrowRaiser", "AU4_BrowLowerer"]
 
 
-def fresh_face():
-    from conftest import make_test_face
+class Clock:
+    """Wall and CPU seconds since start."""
+    def __init__(self):
+        self.w, self.c = time.perf_counter(), time.process_time()
+
+    def stop(self) -> tuple[float, float]:
+        return time.perf_counter() - self.w, time.process_time() - self.c
+
+
+def fresh_face(life: bool = False):
+    from conftest import channel_names, make_test_face
     bpy.ops.wm.read_homefile(use_empty=True)
-    return make_test_face("BenchFace")
+    return make_test_face("BenchFace", keys=channel_names() + (LIFE_KEYS if life else []))
+
+
+def rows_of(obj):
+    return line.mapped_rows(obj, mapping.automap(obj.data.shape_keys.key_blocks.keys(), mapping.AUTO))
 
 
 def planned(obj, rows):
@@ -41,12 +58,12 @@ def planned(obj, rows):
     return plans, (time.perf_counter() - t0) / len(reqs)
 
 
-def write_and_clear(n: int) -> tuple[float, float, int]:
-    obj = fresh_face()
-    rows = line.mapped_rows(obj, mapping.automap(obj.data.shape_keys.key_blocks.keys(), mapping.AUTO))
+def write_and_clear(n: int, life: bool = False) -> dict:
+    obj = fresh_face(life)
+    rows = rows_of(obj)
     plans, _ = planned(obj, rows)
     scene = bpy.context.scene
-    start, t0 = 1, time.perf_counter()
+    start, clock = 1, Clock()
     for i in range(n):
         p, curves = plans[i % len(plans)]
         shift = start - p.request.start_frame
@@ -54,31 +71,33 @@ def write_and_clear(n: int) -> tuple[float, float, int]:
         q = dataclasses.replace(p, request=req, warnings=[], info=[])
         line.write(scene, obj, q, rows, {k: (f + shift, v) for k, (f, v) in curves.items()})
         start += int(p.analysis["duration"] * 24) + 12
-    t_write = time.perf_counter() - t0
-    assert len(keys.line_ids(obj.data.shape_keys)) == n
-    t0 = time.perf_counter()
+    write = clock.stop()
+    key = obj.data.shape_keys
+    assert len(keys.line_ids(key)) == n
+    tracks = len(key.animation_data.nla_tracks)
+    clock = Clock()
     gone = line.clear(scene, obj, None)
-    t_clear = time.perf_counter() - t0
-    assert gone == n and not keys.line_ids(obj.data.shape_keys)
-    return t_write, t_clear, start
+    clear = clock.stop()
+    assert gone == n and not keys.line_ids(key)
+    assert not (key.animation_data and len(key.animation_data.nla_tracks)), "Clear All left tracks"
+    return {"write": write, "clear": clear, "last": start, "tracks": tracks}
 
 
 def keys_only(n: int) -> tuple[float, float]:
-    """keys.write_line / keys.clear_lines alone (the NLA part of a line), on the same curves."""
+    """keys.write_line / keys.clear_lines alone (the NLA part of a line), on the same curves (CPU seconds)."""
     obj = fresh_face()
-    rows = line.mapped_rows(obj, mapping.automap(obj.data.shape_keys.key_blocks.keys(), mapping.AUTO))
-    plans, _ = planned(obj, rows)
+    plans, _ = planned(obj, rows_of(obj))
     key = obj.data.shape_keys
-    start, t0 = 1, time.perf_counter()
+    start, t0 = 1, time.process_time()
     for i in range(n):
         p, curves = plans[i % len(plans)]
         shift = start - p.request.start_frame
         keys.write_line(key, f"L{i}", {k: (f + shift, v) for k, (f, v) in curves.items()})
         start += int(p.analysis["duration"] * 24) + 12
-    t_write = time.perf_counter() - t0
-    t0 = time.perf_counter()
+    t_write = time.process_time() - t0
+    t0 = time.process_time()
     assert len(keys.clear_lines(key)) == n
-    return t_write, time.perf_counter() - t0
+    return t_write, time.process_time() - t0
 
 
 def overlap_check(n: int) -> float:
@@ -91,50 +110,82 @@ def overlap_check(n: int) -> float:
     return time.perf_counter() - t0
 
 
-def full_generate(n: int) -> tuple[float, float]:
+SYLLABLES = ["ba", "ku", "di", "lo", "me", "sa", "ta", "ri", "no", "pe"]   # CV: a counter word reads unambiguously
+
+
+def counter_word(i: int) -> str:
+    return "".join(SYLLABLES[int(d)] for d in str(i))
+
+
+def distinct_lines(n: int) -> list[str]:
+    """n different lines: a 1-8 word piece of a Table-5 sentence plus the line's own counter word."""
+    words = [s.split() for s in SENTENCES]
+    out = []
+    for i in range(n):
+        w = words[i % len(words)]
+        k = 1 + (i * 7) % 8
+        j = (i // len(words)) % max(1, len(w) - k + 1) if k < len(w) else 0
+        out.append(" ".join(w[j:j + k] + [counter_word(i)]))
+    assert len(set(out)) == n
+    return out
+
+
+def full_generate(n: int, life: bool = True) -> dict:
     import addon
-    obj = fresh_face()
+    obj = fresh_face(life)
     addon.register()
     try:
         s = bpy.context.scene.lafal
         s.guide_voice = False
         txt = bpy.data.texts.new("script")
-        txt.write("\n".join(SENTENCES[i % len(SENTENCES)] for i in range(n)) + "\n")
+        txt.write("\n".join(distinct_lines(n)) + "\n")
         s.text_source, s.text_block, s.line_id, s.target = "TEXT", txt, "sc", obj
-        t0 = time.perf_counter()
+        clock = Clock()
         assert bpy.ops.lafal.generate() == {"FINISHED"}
-        t_gen = time.perf_counter() - t0
-        t0 = time.perf_counter()
+        gen = clock.stop()
+        assert len(keys.line_ids(obj.data.shape_keys)) == n
+        clock = Clock()
         assert bpy.ops.lafal.clear(all_lines=True) == {"FINISHED"}
-        return t_gen, time.perf_counter() - t0
+        return {"generate": gen, "clear": clock.stop()}
     finally:
         addon.unregister()
+
+
+def _row(label, base, big, nb, nl, field):
+    (bw, bc), (w, c) = base[field], big[field]
+    per = lambda t, n: t / n * 1000  # noqa: E731
+    print(f"{label:<22} {nb:>6}: {bw:7.2f} s wall {bc:7.2f} s cpu ({per(bc, nb):5.2f} ms/line)   {nl:>6}: {w:7.2f} s "
+          f"wall {c:7.2f} s cpu ({per(c, nl):5.2f} ms/line)   cpu ratio {c / max(bc, 1e-9):5.1f} (linear: "
+          f"{nl / nb:.0f})")
 
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--lines", type=int, default=10000)
     ap.add_argument("--base", type=int, default=1000)
-    ap.add_argument("--full", action="store_true")
+    ap.add_argument("--full", action="store_true", help="also bpy.ops.lafal.generate on distinct lines (minutes)")
+    ap.add_argument("--skip-write", action="store_true", help="only the --full runs")
     a = ap.parse_args(argv)
     obj = fresh_face()
-    rows = line.mapped_rows(obj, mapping.automap(obj.data.shape_keys.key_blocks.keys(), mapping.AUTO))
-    _, per_line = planned(obj, rows)
+    _, per_line = planned(obj, rows_of(obj))
     print(f"plan (core analyze + animate, frames=none): {per_line * 1000:.1f} ms per Table-5 sentence")
-    (bw, bc, _), (w, c, last) = write_and_clear(a.base), write_and_clear(a.lines)
-    k = a.lines / a.base
-    print(f"write  {a.base:>6} lines {bw:7.2f} s   {a.lines:>6} lines {w:7.2f} s   ratio {w / bw:5.1f} "
-          f"(linear: {k:.0f})   last frame {last}")
-    print(f"clear  {a.base:>6} lines {bc:7.2f} s   {a.lines:>6} lines {c:7.2f} s   ratio {c / max(bc, 1e-9):5.1f}")
-    (kbw, kbc), (kw, kc) = keys_only(a.base), keys_only(a.lines)
-    print(f"keys only: write {a.base} {kbw:.2f} s, {a.lines} {kw:.2f} s (ratio {kw / kbw:.1f}); clear_lines "
-          f"{kbc:.3f} s, {kc:.3f} s (ratio {kc / max(kbc, 1e-9):.1f})")
-    ob, on = overlap_check(10 * a.base), overlap_check(10 * a.lines)
-    print(f"overlap check {10 * a.base:>6} shots {ob * 1000:7.1f} ms   {10 * a.lines:>6} shots {on * 1000:7.1f} ms   "
-          f"ratio {on / max(ob, 1e-9):5.1f}")
+    if not a.skip_write:
+        for life in (False, True):
+            base, big = write_and_clear(a.base, life), write_and_clear(a.lines, life)
+            tag = "with life" if life else "no life"
+            _row(f"write ({tag})", base, big, a.base, a.lines, "write")
+            _row(f"Clear All ({tag})", base, big, a.base, a.lines, "clear")
+            print(f"{'':<22} NLA tracks on the Key at {a.lines} lines: {big['tracks']}; last frame {big['last']}")
+        (kbw, kbc), (kw, kc) = keys_only(a.base), keys_only(a.lines)
+        print(f"keys only (cpu): write {a.base} {kbw:.2f} s, {a.lines} {kw:.2f} s (ratio {kw / kbw:.1f}); "
+              f"clear_lines {kbc:.3f} s, {kc:.3f} s (ratio {kc / max(kbc, 1e-9):.1f})")
+        ob, on = overlap_check(10 * a.base), overlap_check(10 * a.lines)
+        print(f"overlap check {10 * a.base:>6} shots {ob * 1000:7.1f} ms   {10 * a.lines:>6} shots {on * 1000:7.1f} "
+              f"ms   ratio {on / max(ob, 1e-9):5.1f}")
     if a.full:
-        g, cl = full_generate(a.lines)
-        print(f"operator: generate {a.lines} Text-block lines {g:.1f} s, Clear All {cl:.2f} s")
+        base, big = full_generate(a.base), full_generate(a.lines)
+        _row("operator generate", base, big, a.base, a.lines, "generate")
+        _row("operator Clear All", base, big, a.base, a.lines, "clear")
     print(f"peak memory (ru_maxrss) {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")
 
 

@@ -110,11 +110,28 @@ def _free_channels(vid, items) -> int:
 
 
 def clear(scene, line_id: str | None = None) -> int:
-    vid = video_scene(scene, create=False)
+    vid = bpy.data.scenes.get(scene.name + SUFFIX)   # not video_scene(): no settings to copy to clear a line
     strips = _line_strips(vid, line_id)
     for s in strips:
         compat.strips(vid.sequence_editor).remove(s)
     return len(strips)
+
+
+def clear_lines(scene, line_ids) -> int:
+    """The caption strips of ``line_ids`` in one pass over the captions scene (not one pass per line)."""
+    vid = bpy.data.scenes.get(scene.name + SUFFIX)
+    if vid is None or vid.sequence_editor is None or not line_ids:
+        return 0
+    wanted = {str(i) for i in line_ids}
+    coll = compat.strips(vid.sequence_editor)
+    mine = [s for s in coll if s.get(KIND_PROP) and s.get(LINE_PROP) in wanted]
+    sounds = [s.sound for s in mine if getattr(s, "sound", None) is not None]
+    for s in mine:
+        coll.remove(s)
+    unused = [snd for snd in dict.fromkeys(sounds) if snd.users == 0]
+    if unused:
+        bpy.data.batch_remove(unused)
+    return len(mine)
 
 
 def write(scene, line_id: str, analysis: dict, start_frame: int, fps: float | None = None) -> dict:

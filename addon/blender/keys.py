@@ -17,6 +17,7 @@ Keys are written in bulk: ``keyframe_points.add`` + ``foreach_set`` (Bézier, au
 """
 from __future__ import annotations
 
+import hashlib
 import math
 
 import bpy
@@ -69,15 +70,80 @@ def _lafal_tracks(ad):
     return [t for t in ad.nla_tracks if _line_of(t) is not None] if ad else []
 
 
-# Writing or clearing one line must not walk every track: a script of 10,000 lines would be quadratic. Lines are
-# looked up by name in C (collection.get), checked by the property; the rest track is found from the bottom and
-# the topmost line track from the top, each stopping at the first hit.
+# Writing or clearing one line must not walk every track: a script of 10,000 lines would be quadratic. The owner
+# keeps an index {line id: track name} of every line track (written by write_line, kept by the clears); a line is
+# looked up by that name in C (collection.get) and checked by the action's property. An id missing from the index
+# has no track; an entry that does not check out (the user renamed or deleted the track, another module retagged
+# it) makes one pass over the tracks rebuild the index. Code that adds or retags line tracks behind these
+# functions' back calls forget_index(owner). The topmost line track (where the next line goes) is recorded too.
 NAME_BYTES = 63   # Blender keeps at most 63 bytes of a name, cut at a character boundary
+INDEX_PROP = "lafal_tracks"
+TOP_PROP = "lafal_top_track"
+LIFE_INDEX_PROP = "lafal_life_tracks"   # life.py's index of life tracks, same scheme (dropped by forget_index too)
 
 
-def _fit_name(name: str) -> str:
+def _fit_name(name: str, limit: int = NAME_BYTES) -> str:
     raw = name.encode("utf-8")
-    return name if len(raw) <= NAME_BYTES else raw[:NAME_BYTES].decode("utf-8", "ignore")
+    return name if len(raw) <= limit else raw[:limit].decode("utf-8", "ignore")
+
+
+def slot(line_id) -> str:
+    """An ID-property key for a line id: the id itself when it fits in 63 bytes, else "#" + a hash of it."""
+    raw = str(line_id)
+    return raw if len(raw.encode("utf-8")) <= NAME_BYTES else "#" + hashlib.sha1(raw.encode("utf-8")).hexdigest()[:20]
+
+
+def unique_track_name(ad, name: str, taken: str | None = None) -> str:
+    """``name``, or ``name.001``… when it is ambiguous: cut at 63 bytes (two long ids cut alike) or equal to
+    ``taken`` (a line "rest" is "Lafal: rest" like the rest track). Blender 5 does not make NLA track names unique;
+    lookups by name then still find the right track."""
+    fitted = _fit_name(name)
+    if fitted == name and fitted != taken:
+        return fitted
+    base = _fit_name(name, NAME_BYTES - 4)
+    for n in range(1, 1000):
+        cand = f"{base}.{n:03d}"
+        if ad.nla_tracks.get(cand) is None:
+            return cand
+    return fitted
+
+
+def forget_index(owner) -> None:
+    """Drop the owner's track indexes, mouth and life (rebuilt in one pass on the next lookup): call after adding,
+    renaming back or retagging Lafal line or life tracks other than through keys.py / life.py."""
+    for prop in (INDEX_PROP, TOP_PROP, LIFE_INDEX_PROP):
+        if owner is not None and owner.get(prop) is not None:
+            try:
+                del owner[prop]
+            except (TypeError, KeyError, AttributeError, RuntimeError):
+                pass
+
+
+def _owner_set(owner, prop, value) -> None:
+    try:
+        owner[prop] = value
+    except (TypeError, AttributeError, RuntimeError):   # linked data: no index, lookups scan
+        pass
+
+
+def _rebuild_index(ad) -> dict:
+    """One pass: {line id: [tracks]}; the owner's index is rewritten from it."""
+    found = {}
+    for t in (ad.nla_tracks if ad else ()):
+        lid = _line_of(t)
+        if lid:
+            found.setdefault(lid, []).append(t)
+    if ad is not None:
+        _owner_set(ad.id_data, INDEX_PROP, {slot(lid): ts[-1].name for lid, ts in found.items()})
+    return found
+
+
+def _index(ad):
+    ix = ad.id_data.get(INDEX_PROP)
+    if ix is None or not hasattr(ix, "keys"):
+        _rebuild_index(ad)
+        ix = ad.id_data.get(INDEX_PROP)
+    return ix if ix is not None and hasattr(ix, "keys") else None
 
 
 def _tracks_of(ad, line_id) -> list:
@@ -85,12 +151,31 @@ def _tracks_of(ad, line_id) -> list:
     if ad is None:
         return []
     lid = str(line_id)
-    t = ad.nla_tracks.get(_fit_name(track_name(lid)))
-    if t is None:
+    ix = _index(ad)
+    if ix is None:     # the index cannot be kept (linked data)
+        return [t for t in ad.nla_tracks if _line_of(t) == lid]
+    name = ix.get(slot(lid))
+    if name is None:
         return []
-    if _line_of(t) == lid:
+    t = ad.nla_tracks.get(name)
+    if t is not None and _line_of(t) == lid:
         return [t]
-    return [t for t in ad.nla_tracks if _line_of(t) == lid]   # a name shared with another line ("rest", long ids)
+    return _rebuild_index(ad).get(lid, [])   # renamed, removed or retagged behind our back
+
+
+def _index_line(ad, line_id, track) -> None:
+    ix = _index(ad)
+    if ix is not None:
+        ix[slot(line_id)] = track.name
+    _owner_set(ad.id_data, TOP_PROP, track.name)
+
+
+def _unindex(ad, line_ids) -> None:
+    ix = ad.id_data.get(INDEX_PROP) if ad is not None else None
+    if ix is None or not hasattr(ix, "keys"):
+        return
+    for lid in line_ids:
+        ix.pop(slot(lid), None)
 
 
 def _find_rest(ad):
@@ -101,12 +186,18 @@ def _find_rest(ad):
 
 
 def _top_line_track(ad, skip=()):
-    tracks = ad.nla_tracks if ad else ()
-    for i in range(len(tracks) - 1, -1, -1):
-        t = tracks[i]
-        if _line_of(t) and t not in skip:
+    if ad is None:
+        return None
+    name = ad.id_data.get(TOP_PROP)
+    if isinstance(name, str):
+        t = ad.nla_tracks.get(name)
+        if t is not None and _line_of(t) and t not in skip:
             return t
-    return None
+    top = None   # not recorded or stale: one pass from the bottom (indexing from the top is linear per step)
+    for t in ad.nla_tracks:
+        if _line_of(t) and t not in skip:
+            top = t
+    return top
 
 
 def _rest_is_lowest(ad, rest) -> bool:
@@ -132,19 +223,33 @@ def fill_fcurve(fcurves, path: str, frames, values):
     co[0::2] = frames
     co[1::2] = values
     kp.foreach_set("co", co)
-    kp.foreach_set("interpolation", np.full(n, BEZIER, dtype=np.int32))
-    kp.foreach_set("handle_left_type", np.full(n, AUTO_CLAMPED, dtype=np.int32))
-    kp.foreach_set("handle_right_type", np.full(n, AUTO_CLAMPED, dtype=np.int32))
+    if not _add_defaults_ok(kp):
+        kp.foreach_set("interpolation", np.full(n, BEZIER, dtype=np.int32))
+        kp.foreach_set("handle_left_type", np.full(n, AUTO_CLAMPED, dtype=np.int32))
+        kp.foreach_set("handle_right_type", np.full(n, AUTO_CLAMPED, dtype=np.int32))
     fc.update()  # sorts and recomputes the auto-clamped handles
     return fc
+
+
+# keyframe_points.add() makes Bézier keys with auto-clamped handles whatever the preferences say (ED_keyframes_add:
+# "ignoring user-preference gives predictable results for API"), so the three enum columns (slow to set: one RNA
+# call per key) are only set on a Blender that does otherwise — checked once, on the first curve written.
+_ADD_DEFAULTS: list = []
+
+
+def _add_defaults_ok(kp) -> bool:
+    if not _ADD_DEFAULTS:
+        _ADD_DEFAULTS.append(all(k.interpolation == "BEZIER" and k.handle_left_type == "AUTO_CLAMPED"
+                                 and k.handle_right_type == "AUTO_CLAMPED" for k in kp))
+    return _ADD_DEFAULTS[0]
 
 
 def _remove_track(ad, track) -> None:
     actions = [s.action for s in track.strips if s.action]
     ad.nla_tracks.remove(track)
     for act in actions:
-        if act.users == 0:
-            bpy.data.actions.remove(act)
+        if act.users == 0:   # nothing uses it: no need to search the file for users (do_unlink walks every ID)
+            bpy.data.actions.remove(act, do_unlink=False)
 
 
 def line_ids(key) -> list[str]:
@@ -153,11 +258,8 @@ def line_ids(key) -> list[str]:
 
 
 def line_action(key, line_id: str):
-    ad = key.animation_data
-    for t in _lafal_tracks(ad):
-        if _line_of(t) == str(line_id):
-            return _track_action(t)
-    return None
+    tracks = _tracks_of(key.animation_data, line_id)
+    return _track_action(tracks[0]) if tracks else None
 
 
 def line_frame_range(key, line_id: str):
@@ -324,7 +426,7 @@ def write_line(key, line_id: str, curves: dict, blend: str = DEFAULT_BLEND,
     ad = key.animation_data or key.animation_data_create()
     old = _tracks_of(ad, line_id)   # replaced only once the new line is complete: all or nothing
     had_rest = _find_rest(ad) is not None
-    name = track_name(line_id)
+    name = unique_track_name(ad, track_name(line_id), taken=REST)
     act = track = None
     try:
         _ensure_rest(key)
@@ -345,7 +447,7 @@ def write_line(key, line_id: str, curves: dict, blend: str = DEFAULT_BLEND,
         if track is not None:
             ad.nla_tracks.remove(track)
         if act is not None and act.users == 0:
-            bpy.data.actions.remove(act)
+            bpy.data.actions.remove(act, do_unlink=False)
         rest = None if had_rest else _find_rest(ad)
         if rest is not None:
             _remove_track(ad, rest)
@@ -354,6 +456,7 @@ def write_line(key, line_id: str, curves: dict, blend: str = DEFAULT_BLEND,
         raise
     for t in old:
         _remove_track(ad, t)
+    _index_line(ad, line_id, track)
     _sync_rest(key, {data_path(k) for k in curves})
     return act
 
@@ -364,6 +467,8 @@ def clear_line(key, line_id: str, sync: bool = True) -> bool:
     for t in _tracks_of(ad, line_id):
         _remove_track(ad, t)
         found = True
+    if found:
+        _unindex(ad, [line_id])
     if found and sync:
         _sync_rest(key)
     return found
@@ -384,6 +489,10 @@ def clear_lines(key, line_ids=None) -> list[str]:
     unused = [a for a in dict.fromkeys(actions) if a.users == 0]
     if unused:
         bpy.data.batch_remove(unused)
+    if wanted is None:
+        forget_index(key)         # no line left: an empty index is rebuilt for free
+    else:
+        _unindex(ad, gone)
     if gone:
         _sync_rest(key)
     return gone

@@ -91,23 +91,84 @@ def _fill(fcurves, path, index, frames, values):
     co = np.empty(2 * n, np.float32)
     co[0::2], co[1::2] = frames, values
     fc.keyframe_points.foreach_set("co", co)
-    fc.keyframe_points.foreach_set("interpolation", np.full(n, keys.BEZIER, np.int32))
-    fc.keyframe_points.foreach_set("handle_left_type", np.full(n, keys.AUTO_CLAMPED, np.int32))
-    fc.keyframe_points.foreach_set("handle_right_type", np.full(n, keys.AUTO_CLAMPED, np.int32))
+    if not keys._add_defaults_ok(fc.keyframe_points):   # Bézier, auto-clamped already (keys.fill_fcurve)
+        fc.keyframe_points.foreach_set("interpolation", np.full(n, keys.BEZIER, np.int32))
+        fc.keyframe_points.foreach_set("handle_left_type", np.full(n, keys.AUTO_CLAMPED, np.int32))
+        fc.keyframe_points.foreach_set("handle_right_type", np.full(n, keys.AUTO_CLAMPED, np.int32))
     fc.update()
     return fc
 
 
+INDEX_PROP = keys.LIFE_INDEX_PROP   # on the owner: {line id: track name} of every life line track (keys.py's scheme)
+
+
+def _life_of(track):
+    """The line id of a life track ("" for the rest), None for any other track."""
+    act = track.strips[0].action if len(track.strips) else None
+    lid = act.get(LIFE_PROP_ACTION) if act is not None else None
+    return lid if isinstance(lid, str) else None
+
+
 def _tracks(id_block, line_id=None):
-    """Life tracks on ``id_block``: all (line_id None), the rest ("") or one line's."""
+    """Life tracks on ``id_block``: all (line_id None, one pass), the rest ("") or one line's (by the index)."""
     ad = id_block.animation_data if id_block is not None else None
-    out = []
-    for t in (ad.nla_tracks if ad else ()):
-        act = t.strips[0].action if len(t.strips) else None
-        lid = act.get(LIFE_PROP_ACTION) if act is not None else None
-        if lid is not None and (line_id is None or lid == str(line_id)):
-            out.append(t)
-    return out
+    if ad is None:
+        return []
+    if line_id is None:
+        return [t for t in ad.nla_tracks if _life_of(t) is not None]
+    if str(line_id) == "":
+        rest = _rest(ad)
+        return [rest] if rest is not None else []
+    return _line_tracks(ad, str(line_id))
+
+
+def _rest(ad):
+    t = ad.nla_tracks.get(REST_NAME)
+    if t is not None and _life_of(t) == "":
+        return t
+    return next((t for t in ad.nla_tracks if _life_of(t) == ""), None)   # renamed by the user
+
+
+def _rebuild_index(ad) -> dict:
+    found = {}
+    for t in ad.nla_tracks:
+        lid = _life_of(t)
+        if lid:
+            found.setdefault(lid, []).append(t)
+    keys._owner_set(ad.id_data, INDEX_PROP, {keys.slot(lid): ts[-1].name for lid, ts in found.items()})
+    return found
+
+
+def _index(ad):
+    ix = ad.id_data.get(INDEX_PROP)
+    if ix is None or not hasattr(ix, "keys"):
+        _rebuild_index(ad)
+        ix = ad.id_data.get(INDEX_PROP)
+    return ix if ix is not None and hasattr(ix, "keys") else None
+
+
+def _line_tracks(ad, lid: str) -> list:
+    """A line's life track by the index, checked by its action's property; a stale entry rebuilds the index."""
+    ix = _index(ad)
+    if ix is None:
+        return [t for t in ad.nla_tracks if _life_of(t) == lid]
+    name = ix.get(keys.slot(lid))
+    if name is None:
+        return []
+    t = ad.nla_tracks.get(name)
+    if t is not None and _life_of(t) == lid:
+        return [t]
+    return _rebuild_index(ad).get(lid, [])
+
+
+def _has_lines(ad) -> bool:
+    ix = _index(ad)
+    return bool(len(ix)) if ix is not None else any(_life_of(t) for t in ad.nla_tracks)
+
+
+def forget_index(id_block) -> None:
+    """Drop ``id_block``'s track indexes (keys.forget_index drops this one too)."""
+    keys.forget_index(id_block)
 
 
 def _remove_track(ad, track):
@@ -115,13 +176,13 @@ def _remove_track(ad, track):
     ad.nla_tracks.remove(track)
     for a in acts:
         if a.users == 0:
-            bpy.data.actions.remove(a)
+            bpy.data.actions.remove(a, do_unlink=False)
 
 
 def _new_track(ad, name, act, slot, extrapolation):
     track = ad.nla_tracks.new()
-    track.name = name[:63]
-    strip = track.strips.new(name[:63], int(round(act.frame_range[0])), act)
+    track.name = name
+    strip = track.strips.new(name, int(round(act.frame_range[0])), act)
     compat.assign_strip_slot(strip, slot)
     strip.extrapolation = extrapolation
     strip.blend_type = "REPLACE"
@@ -131,12 +192,11 @@ def _new_track(ad, name, act, slot, extrapolation):
 def _sync_rest(id_block, targets, base) -> None:
     """The rest track holds every channel a life track drives at its base value (added channels appended)."""
     ad = id_block.animation_data or id_block.animation_data_create()
-    rest = next(iter(_tracks(id_block, "")), None)
+    rest = _rest(ad)
     if rest is None:
         act, slot = compat.new_action_for(id_block, REST_NAME)
         act[LIFE_PROP_ACTION] = ""
-        _new_track(ad, REST_NAME, act, slot, "HOLD")
-        rest = _tracks(id_block, "")[0]
+        rest = _new_track(ad, REST_NAME, act, slot, "HOLD")
     act = rest.strips[0].action
     have = {(fc.data_path, fc.array_index) for fc in compat.action_fcurves(act)}
     fcs = compat.fcurve_collection(act, act.slots[0] if getattr(act, "slots", None) and len(act.slots) else None)
@@ -163,20 +223,65 @@ def write_track(id_block, line_id: str, curves: dict, base: dict) -> None:
         lo, hi = min(lo, float(np.min(fr))), max(hi, float(np.max(fr)))
     act.use_frame_range = True
     act.frame_start, act.frame_end = int(np.floor(lo)), max(int(np.ceil(hi)), int(np.floor(lo)) + 1)
-    _new_track(ad, TRACK_PREFIX + str(line_id), act, slot, "NOTHING")
+    # a line "rest" is not named like the rest track, two long ids cut alike get .001: lookups by name stay right
+    name = keys.unique_track_name(ad, TRACK_PREFIX + str(line_id), taken=REST_NAME)
+    track = _new_track(ad, name, act, slot, "NOTHING")
+    ix = _index(ad)
+    if ix is not None:
+        ix[keys.slot(line_id)] = track.name
 
 
 def clear_track(id_block, line_id: str | None = None, keep_rest: bool = False) -> int:
     """Remove one line's (or every) life track; the rest track goes with the last line."""
     if id_block is None or id_block.animation_data is None:
         return 0
+    if line_id is None:
+        return clear_tracks(id_block, None, keep_rest)
     ad = id_block.animation_data
-    gone = [t for t in _tracks(id_block, line_id) if t.strips[0].action.get(LIFE_PROP_ACTION) != ""]
+    gone = _line_tracks(ad, str(line_id))
     for t in gone:
         _remove_track(ad, t)
-    if not keep_rest and not [t for t in _tracks(id_block) if t.strips[0].action.get(LIFE_PROP_ACTION) != ""]:
-        for t in _tracks(id_block, ""):
-            _remove_track(ad, t)
+    ix = ad.id_data.get(INDEX_PROP)
+    if gone and ix is not None and hasattr(ix, "keys"):
+        ix.pop(keys.slot(line_id), None)
+    if gone and not keep_rest and not _has_lines(ad):
+        rest = _rest(ad)
+        if rest is not None:
+            _remove_track(ad, rest)
+    return len(gone)
+
+
+def clear_tracks(id_block, line_ids=None, keep_rest: bool = False) -> int:
+    """Remove the life tracks of ``line_ids`` (all when None) in one pass over the tracks; the rest track goes
+    with the last line."""
+    ad = id_block.animation_data if id_block is not None else None
+    if ad is None:
+        return 0
+    wanted = None if line_ids is None else {str(i) for i in line_ids}
+    gone, rests, acts = [], [], []
+    for t in ad.nla_tracks:
+        lid = _life_of(t)
+        if lid == "":
+            rests.append(t)
+        elif lid is not None and (wanted is None or lid in wanted):
+            gone.append((lid, t))
+    for lid, t in gone:
+        acts += [s.action for s in t.strips if s.action]
+        ad.nla_tracks.remove(t)
+    if wanted is None:
+        forget_index(id_block)
+    else:
+        ix = id_block.get(INDEX_PROP)
+        if ix is not None and hasattr(ix, "keys"):
+            for lid, _ in gone:
+                ix.pop(keys.slot(lid), None)
+    if not keep_rest and (wanted is None or not _has_lines(ad)):
+        for t in rests:
+            acts += [s.action for s in t.strips if s.action]
+            ad.nla_tracks.remove(t)
+    unused = [a for a in dict.fromkeys(acts) if a.users == 0]
+    if unused:
+        bpy.data.batch_remove(unused)
     return len(gone)
 
 
@@ -251,6 +356,13 @@ def clear(obj, line_id: str | None = None) -> int:
     return clear_track(key, line_id) + clear_head(obj, line_id)
 
 
+def clear_lines(obj, line_ids) -> int:
+    """Remove the life of the lines ``line_ids`` (every line when None): one pass over each owner's tracks."""
+    key = obj.data.shape_keys if obj is not None and obj.type == "MESH" else None
+    ctl = head_control(obj)
+    return clear_tracks(key, line_ids) + (clear_tracks(ctl[0], line_ids) if ctl is not None else 0)
+
+
 # --- hooks called by line.py (plan → write → clear) ------------------------------------------------------------
 
 def apply_strength(animation: dict, analysis: dict, req) -> None:
@@ -314,3 +426,13 @@ def after_clear(scene, obj, line_id: str) -> None:
     if obj is not None and obj.type == "MESH":
         clear(obj, line_id)
     captions.clear(scene, line_id)
+
+
+def after_clear_lines(scene, obj, line_ids, every: bool = False) -> None:
+    """after_clear for many lines in one pass per collection; ``every``: all of ``obj``'s life tracks go (Clear
+    All), not only those of ``line_ids``. Captions belong to a line id: those of ``line_ids`` go."""
+    from . import captions
+    if obj is not None and obj.type == "MESH":
+        clear_lines(obj, None if every else line_ids)
+    if line_ids:
+        captions.clear_lines(scene, line_ids)

@@ -321,37 +321,42 @@ def clear(scene, obj, line_id: str | None = None) -> int:
     """Remove one line (or every Lafal line when ``line_id`` is None) from ``obj`` and the scene."""
     key = obj.data.shape_keys if obj is not None and obj.type == "MESH" else \
         (obj if targets.is_other(obj) else None)
-    char = scene_mod.character_id(obj, assign=False) if key is not None else None
-    if line_id is None:   # Clear All: one pass over the tracks and the strips (10,000 lines in seconds)
+    if line_id is None:   # Clear All: one pass over each collection (tracks, strips, markers, captions)
         ids = keys.clear_lines(key) if key is not None else []
-        n = len(ids)
-    else:
-        ids = [line_id]
-        n = int(keys.clear_line(key, line_id)) if key is not None else 0
-    _remove_strips(scene, ids, char)
-    for lid in ids:
-        markers.remove_line(scene, key, lid)
-        life_mod.after_clear(scene, obj, lid)   # issue 13
+        _clear_rest(scene, obj, key, ids, every=True)
+        return len(ids)
+    n = int(keys.clear_line(key, line_id)) if key is not None else 0
+    char = scene_mod.character_id(obj, assign=False) if key is not None else None
+    _remove_strips(scene, [line_id], char)
+    markers.remove_line(scene, key, line_id)
+    life_mod.after_clear(scene, obj, line_id)   # issue 13
     if key is not None and key is obj:
         targets.after_clear(obj)   # D2: rig / 2D-mouth properties no track drives go back to rest
     return n
 
 
 def clear_lines(scene, obj, ids) -> int:
-    """Remove the lines ``ids`` of ``obj`` (keys, strips, markers) in one pass; returns how many were there."""
+    """Remove the lines ``ids`` of ``obj`` (keys, life, strips, markers, captions) in one pass per collection;
+    returns how many were there."""
     key = obj.data.shape_keys if obj is not None and obj.type == "MESH" else \
         (obj if targets.is_other(obj) else None)
     if key is None or not ids:
         return 0
-    char = scene_mod.character_id(obj, assign=False)
     gone = keys.clear_lines(key, ids)
-    _remove_strips(scene, gone, char)
-    for lid in gone:
-        markers.remove_line(scene, key, lid)
-        life_mod.after_clear(scene, obj, lid)
+    _clear_rest(scene, obj, key, gone, every=False)
+    return len(gone)
+
+
+def _clear_rest(scene, obj, key, ids, every: bool) -> None:
+    """Everything of the cleared lines ``ids`` but their mouth tracks, one pass per collection."""
+    if key is None:
+        return
+    char = scene_mod.character_id(obj, assign=False)
+    _remove_strips(scene, ids, char)
+    markers.remove_lines(scene, key, ids)
+    life_mod.after_clear_lines(scene, obj, ids, every=every)   # every: all life tracks go with Clear All
     if key is obj:
         targets.after_clear(obj)
-    return len(gone)
 
 
 def _guide_voices(scene, line_id, char) -> set[str]:
@@ -389,6 +394,7 @@ def _remove_strips(scene, ids, char) -> None:
             and (char is None or s.get(sound.CHAR_PROP) in (None, char))]
     sounds = [s.sound for s in mine if getattr(s, "sound", None) is not None]
     for s in mine:
+        sound.forget(scene, s.get(sound.LINE_PROP), s.get(sound.CHAR_PROP) or char)   # no stale record entry
         strips.remove(s)
     unused = [snd for snd in dict.fromkeys(sounds) if snd.users == 0]
     if unused:

@@ -53,6 +53,32 @@ def remove_line(scene, owner, line_id: str) -> int:
     return len(mine)
 
 
+def remove_lines(scene, owner, line_ids) -> int:
+    """remove_line for many lines in one pass over the scene's markers (Clear All of 10,000 lines)."""
+    rec = _records(owner)
+    if rec is None:
+        return 0
+    slots = [s for s in dict.fromkeys(_slot(i) for i in line_ids) if s in rec]
+    if not slots:
+        return 0
+    wanted = {}
+    for slot in slots:
+        for r in rec[slot]:
+            k = (str(r["name"]), int(r["frame"]))
+            wanted[k] = wanted.get(k, 0) + 1
+    mine = []
+    for m in scene.timeline_markers:
+        k = (m.name, m.frame)
+        if wanted.get(k):
+            wanted[k] -= 1
+            mine.append(m)
+    for m in mine:
+        scene.timeline_markers.remove(m)
+    for slot in slots:
+        del rec[slot]
+    return len(mine)
+
+
 def add_words(scene, owner, line_id: str, words, character: str = "") -> int:
     """``words``: [(text, frame), ...]; ``owner``: the ID that records them (the character's Key)."""
     remove_line(scene, owner, line_id)

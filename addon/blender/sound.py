@@ -82,10 +82,14 @@ def _remember(scene, strip, line_id, character) -> None:
     rec[_record_key(line_id, character)] = strip.name
 
 
-def _forget(scene, line_id, character) -> None:
+def forget(scene, line_id, character) -> None:
+    """Drop the record entry of a strip removed elsewhere (line.py's one-pass removal)."""
     rec = scene.get(RECORD)
     if rec is not None and character is not None:
         rec.pop(_record_key(line_id, character), None)
+
+
+_forget = forget
 
 
 def remove_line(scene, line_id: str, character: str | None = None) -> bool:

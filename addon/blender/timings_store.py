@@ -101,11 +101,13 @@ def parse(body: str, name: str = "the line's text") -> dict:
 
 
 _COMPACT = {"ensure_ascii": False, "separators": (",", ":")}
+# one encoder for every call: json.dumps with options builds a new JSONEncoder each time (30 calls a line)
+_encode = json.JSONEncoder(**_COMPACT).encode
 
 
 def _analysis_json(a: dict) -> str:
-    head = json.dumps({k: v for k, v in a.items() if k != "words"}, **_COMPACT)
-    words = ",\n ".join(json.dumps(w, **_COMPACT) for w in a["words"])
+    head = _encode({k: v for k, v in a.items() if k != "words"})
+    words = ",\n ".join(map(_encode, a["words"]))
     return head[:-1] + ("," if len(head) > 2 else "") + '"words":[\n ' + words + "\n]}"
 
 
@@ -119,7 +121,7 @@ def dumps(rec: dict) -> str:
                 continue                      # no edits: the result is the base itself
             parts.append(json.dumps(k) + ":" + _analysis_json(v))
         else:
-            parts.append(json.dumps(k) + ":" + json.dumps(v, **_COMPACT))
+            parts.append(json.dumps(k) + ":" + _encode(v))
     return "{\n" + ",\n".join(parts) + "\n}\n"
 
 
