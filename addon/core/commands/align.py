@@ -2,10 +2,11 @@
 from __future__ import annotations
 
 import argparse
-import json
+import os
 import sys
 
 from ..errors import LafalInputError
+from . import json_line
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -21,11 +22,16 @@ def _transcript(args: argparse.Namespace) -> str:
     if args.file and args.text:
         raise LafalInputError("Give either a TEXT or --file, not both.")
     if args.file:
+        if os.path.isdir(args.file):
+            raise LafalInputError(f"The text file {args.file} is a folder; give the transcript's file.")
         try:
-            with open(args.file, encoding="utf-8") as fh:
+            with open(args.file, encoding="utf-8-sig") as fh:
                 text = " ".join(ln.strip() for ln in fh if ln.strip())
-        except (OSError, UnicodeDecodeError) as exc:
-            raise LafalInputError(f"Cannot read the text file {args.file}: {exc}.") from None
+        except OSError as exc:
+            raise LafalInputError(f"Cannot read the text file {args.file}: {exc.strerror or exc}.") from None
+        except UnicodeDecodeError as exc:
+            raise LafalInputError(f"The text file {args.file} is not valid UTF-8 (byte 0x{exc.object[exc.start]:02x} "
+                                  f"at position {exc.start}).") from None
     else:
         text = args.text or ""
     if not text.strip():
@@ -39,7 +45,7 @@ def run(args: argparse.Namespace) -> int:
     for w in result.get("warnings", ()):
         print(f"warning: {w}", file=sys.stderr)
     if args.json:
-        print(json.dumps(result, ensure_ascii=False))
+        print(json_line(result))
     else:
         for w in result["words"]:
             print(f"{w['start']:7.3f}–{w['end']:7.3f}  {w['text']:<16} confidence {w['confidence']:.2f}")

@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 
 from ..errors import LafalInputError
+from ..validate import MAX_SECONDS
 from .textinput import add_text_arguments
 
 GAP_S = 0.5
@@ -30,6 +31,8 @@ def run(args: argparse.Namespace) -> int:
     from .animate import analyses
     if args.max_chars < 0:
         raise LafalInputError("--max-chars must be 0 or more.")
+    if not 0 <= args.offset <= MAX_SECONDS:      # also NaN; a negative time has no place in a caption file
+        raise LafalInputError(f"--offset must be between 0 and {MAX_SECONDS} seconds, not {args.offset:g}.")
     unit = "syllables" if args.syllables else "words"
     cues, offset = [], float(args.offset)
     for analysis in analyses(args):

@@ -14,11 +14,11 @@
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import tempfile
 
 from ..errors import LafalInputError
+from . import json_line
 
 # Duration ratios (tempo removed) beyond which timing is noted: just outside what one native speaker's correct
 # readings reach (benchmarks/bench_compare_human.py: 99.5th percentiles word 1.71, syllable 1.91, vowel 2.52;
@@ -198,5 +198,5 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     rep = compare(args.text, args.recording, guide=args.guide, voice=args.voice)
-    print(json.dumps(rep, ensure_ascii=False) if args.json else format_report(rep))
+    print(json_line(rep) if args.json else format_report(rep))
     return 0

@@ -6,7 +6,7 @@ import sys
 
 from ..errors import LafalInputError
 from .animate import load_json
-from .textinput import add_text_arguments, print_warnings, read_texts
+from .textinput import add_text_arguments, check_text, print_warnings, read_texts
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -46,15 +46,15 @@ def _analysis(args: argparse.Namespace) -> dict:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..exchange import files
     from ..exchange.formats import export
+    if args.max_chars < 0:
+        raise LafalInputError("--max-chars must be 0 or more.")
+    voice, sound = check_text(args.voice, "The --voice name"), check_text(args.sound, "The --sound name")
     text = export(_analysis(args), args.format, fps=args.fps, unit=args.unit, max_chars=args.max_chars,
-                  voice=args.voice, sound_file=args.sound, extended=args.extended_shapes)
+                  voice=voice, sound_file=sound, extended=args.extended_shapes)
     if args.output:
-        try:
-            with open(args.output, "w", encoding="utf-8", newline="\n") as fh:
-                fh.write(text)
-        except OSError as exc:
-            raise LafalInputError(f"Cannot write {args.output}: {exc.strerror or exc}.") from None
+        files.write_text(args.output, text)     # replaced whole, or left as it was
     else:
         sys.stdout.write(text)
     return 0

@@ -3,9 +3,9 @@ Lafal's ANALYSIS JSON."""
 from __future__ import annotations
 
 import argparse
-import json
 
-from .textinput import print_warnings
+from . import json_line
+from .textinput import check_text, print_warnings
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -34,7 +34,9 @@ def run(args: argparse.Namespace) -> int:
     if args.lexicon:
         from ..lang.evowel import ELexicon
         lexicon = ELexicon(user_path=args.lexicon)
-    result = import_file(args.path, args.text, args.format, lexicon, args.voice, args.fps)
+    text = check_text(args.text, "The --text") if args.text is not None else None
+    voice = check_text(args.voice, "The --voice name") if args.voice is not None else None
+    result = import_file(args.path, text, args.format, lexicon, voice, args.fps)
     print_warnings(result)
-    print(json.dumps(result, ensure_ascii=False) if args.json else _human(result))
+    print(json_line(result) if args.json else _human(result))
     return 0

@@ -2,9 +2,9 @@
 from __future__ import annotations
 
 import argparse
-import json
 
 from ..errors import LafalInputError
+from . import json_line
 from .textinput import add_text_arguments, print_warnings, read_texts
 
 
@@ -27,7 +27,7 @@ def run(args: argparse.Namespace) -> int:
     result = speak(texts[0], args.output, rate=args.rate, pitch=args.pitch, voice=args.voice)
     print_warnings(result)
     if args.json:
-        print(json.dumps(result, ensure_ascii=False))
+        print(json_line(result))
     else:
         for w in result["words"]:
             print(f"{w['start']:7.3f}–{w['end']:7.3f}  {w['text']}")

@@ -26,7 +26,7 @@ def _decode(data: bytes, where: str) -> str:
     return text[1:] if text.startswith("\ufeff") else text   # a byte-order mark is not text
 
 
-def _check_text(text: str, where: str) -> str:
+def check_text(text: str, where: str) -> str:
     """A TEXT argument with bytes that are not UTF-8 arrives with lone surrogates (surrogateescape)."""
     try:
         text.encode("utf-8")
@@ -38,7 +38,7 @@ def _check_text(text: str, where: str) -> str:
 def _stdin_text() -> str:
     buf = getattr(sys.stdin, "buffer", None)
     if buf is None:   # a replaced stdin without bytes (tests): its text as given
-        return _check_text(sys.stdin.read(), "Standard input")
+        return check_text(sys.stdin.read(), "Standard input")
     return _decode(buf.read(), "Standard input")
 
 
@@ -63,7 +63,7 @@ def read_texts(args: argparse.Namespace) -> list[str]:
         return texts
     if args.text is None:
         raise LafalInputError("Give a TEXT, --file F or '-' for standard input.")
-    return [_check_text(args.text, "The text")]
+    return [check_text(args.text, "The text")]
 
 
 def print_warnings(result: dict, line_no: int | None = None) -> None:
