@@ -33,7 +33,8 @@ def _show(value) -> str:
     if isinstance(value, bool) or value is None:
         return repr(value)
     if isinstance(value, int):
-        s = str(value) if abs(value) < 10 ** 15 else f"an integer of {len(str(abs(value)))} digits"
+        # str() of an integer of more than 4300 digits raises: count the digits from its bit length
+        s = str(value) if abs(value) < 10 ** 15 else f"an integer of about {int(abs(value).bit_length() * 0.30103) + 1} digits"
         return s
     if isinstance(value, (list, dict)):
         return f"a {'list' if isinstance(value, list) else 'JSON object'}"

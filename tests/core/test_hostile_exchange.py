@@ -247,3 +247,77 @@ def test_a_full_device_is_one_sentence():
 def test_a_device_is_written_in_place_not_replaced():
     files.write_text("/dev/null", "text\n")
     assert stat.S_ISCHR(os.stat("/dev/null").st_mode)
+
+
+# ---- a line record edited by hand (the Text datablock ``Lafal: <character> <line>.json``) ------------------------
+def _record():
+    from addon.core.exchange import edits
+    return edits.new_record(analyze("saya makan apel"), "Face", "1")
+
+
+def _edit(**kw):
+    e = {"kind": "span", "level": "word", "word": 0, "syllable": None, "phoneme": None, "word_text": "saya",
+         "start_delta": 0.0, "end_delta": 0.0}
+    e.update(kw)
+    return e
+
+
+BAD_RECORDS = {
+    "edit not an object": lambda r: r["edits"].append("x"),
+    "edit without kind": lambda r: r["edits"].append({}),
+    "unknown kind": lambda r: r["edits"].append(_edit(kind="zzz")),
+    "span without word": lambda r: r["edits"].append({"kind": "span", "level": "word"}),
+    "word as a list": lambda r: r["edits"].append(_edit(word=[0])),
+    "word -1": lambda r: r["edits"].append(_edit(word=-1)),
+    "word 99": lambda r: r["edits"].append(_edit(word=99)),
+    "delta a string": lambda r: r["edits"].append(_edit(start_delta="x")),
+    "delta 1e308": lambda r: r["edits"].append(_edit(word=2, end_delta=1e308)),
+    "viseme a string": lambda r: r["edits"].append({"kind": "viseme", "word": 0, "syllable": 0, "phoneme": 0,
+                                                    "viseme": "x"}),
+    "viseme 42": lambda r: r["edits"].append({"kind": "viseme", "word": 0, "syllable": 0, "phoneme": 0,
+                                              "viseme": 42}),
+    "viseme of 5000 digits": lambda r: r["edits"].append({"kind": "viseme", "word": 0, "syllable": 0,
+                                                          "phoneme": 0, "viseme": 10 ** 5000}),
+    "hold a string": lambda r: r["edits"].append({"kind": "hold", "word": 0, "syllable": 0, "phoneme": 0,
+                                                  "seconds": "x"}),
+    "base words a string": lambda r: r["base"].__setitem__("words", "x"),
+    "base phoneme start a string": lambda r: r["base"]["words"][0]["syllables"][0]["phonemes"][0]
+    .__setitem__("start", "x"),
+    "start frame a string": lambda r: r.__setitem__("start_frame", "abc"),
+    "start frame 1e308": lambda r: r.__setitem__("start_frame", 1e308),
+}
+
+
+@pytest.mark.parametrize("case", BAD_RECORDS, ids=list(BAD_RECORDS))
+def test_a_hand_edited_record_is_one_sentence_for_every_use(case):
+    from addon.core.exchange import edits
+    rec = _record()
+    BAD_RECORDS[case](rec)
+    for use in (edits.check_record, lambda r: edits.set_hold(r, 1, 0, 0, 0.05),
+                lambda r: edits.rebase(r, analyze("saya makan apel")), edits.clear,
+                lambda r: edits.set_span(r, "word", 1, None, None, 0.3, 0.7)):
+        with pytest.raises(LafalInputError) as exc:
+            use(rec)
+            edits.check_record(rec)            # clear() need not look at the edits; the next load does
+        assert "\n" not in str(exc.value) and len(str(exc.value)) < 300
+
+
+@pytest.mark.parametrize("start,end", [(float("nan"), 1.0), (0.6, float("inf")), (0.6, 1e308), (-1.0, 0.2)])
+def test_a_span_edit_outside_the_line_is_one_sentence(start, end):
+    from addon.core.exchange import edits
+    with pytest.raises(LafalInputError):
+        edits.set_span(_record(), "word", 2, None, None, start, end)
+
+
+def test_a_negative_index_does_not_address_the_last_word():
+    from addon.core.exchange import edits
+    with pytest.raises(LafalInputError, match="no word at word -1"):
+        edits.set_span(_record(), "word", -1, None, None, 0.0, 0.2)
+
+
+def test_records_lafal_makes_still_pass_the_check():
+    from addon.core.exchange import edits
+    rec = edits.set_span(_record(), "word", 1, None, None, 0.35, 0.8)
+    rec = edits.set_viseme(rec, 0, 0, 0, 3)
+    rec = edits.set_hold(rec, 1, 0, 0, 0.05)
+    assert edits.check_record(rec) is rec and len(rec["edits"]) == 3

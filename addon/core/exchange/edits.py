@@ -38,11 +38,52 @@ def new_record(base: dict, character: str = "", line_id: str = "", **extra) -> d
 
 
 def check_record(rec) -> dict:
+    """``rec`` if it is a line record Lafal can work with, else one sentence naming what is wrong: the record lives
+    in a Text datablock anyone can edit by hand, so its base, its edits and its numbers are checked like a file."""
     if not isinstance(rec, dict) or rec.get("format") != FORMAT or not isinstance(rec.get("base"), dict) \
             or not isinstance(rec.get("edits"), list):
         raise LafalInputError("The line's timings text is not a Lafal line record (format lafal-line with base "
                               "and edits); regenerate the line to rebuild it.")
+    from .. import validate
+    what = "line record"
+    if not isinstance(rec["base"].get("words"), list):
+        validate._fail(what, "base", "has no \"words\" list")
+    validate.analysis(rec["base"], f"{what} base")
+    if "start_frame" in rec:
+        validate.number(rec["start_frame"], what, "start_frame", -validate.MAX_FRAME, validate.MAX_FRAME)
+    for k in ("line_id", "text", "character", "sound"):
+        if k in rec and not isinstance(rec[k], str):
+            validate._fail(what, k, f"must be a string, not {validate._show(rec[k])}")
+    for i, e in enumerate(rec["edits"]):
+        _check_edit(e, f"edits[{i}]", rec["base"])
     return rec
+
+
+def _check_edit(e, field: str, base: dict) -> None:
+    from .. import validate
+    what = "line record"
+    if not isinstance(e, dict):
+        validate._fail(what, field, f"must be a JSON object, not {validate._show(e)}")
+    kind = e.get("kind")
+    if kind not in ("span", "viseme", "hold"):
+        validate._fail(what, f"{field}.kind", f"must be span, viseme or hold, not {validate._show(kind)}")
+    level = e.get("level", "phoneme") if kind == "span" else "phoneme"
+    if level not in LEVELS:
+        validate._fail(what, f"{field}.level", f"must be word, syllable or phoneme, not {validate._show(level)}")
+    for k in ("word", "syllable", "phoneme")[:LEVELS.index(level) + 1]:
+        v = e.get(k)
+        if isinstance(v, bool) or not isinstance(v, int) or v < 0:
+            validate._fail(what, f"{field}.{k}", f"must be an index (0, 1, 2 …), not {validate._show(v)}")
+    unit(base, level, e["word"], e.get("syllable"), e.get("phoneme"))      # the unit exists
+    if kind == "span":
+        for k in ("start_delta", "end_delta"):
+            validate.number(e.get(k), what, f"{field}.{k}", -validate.MAX_SECONDS, validate.MAX_SECONDS)
+    elif kind == "viseme":
+        v = e.get("viseme")
+        if isinstance(v, bool) or not isinstance(v, int) or v not in _representatives():
+            validate._fail(what, f"{field}.viseme", f"must be a viseme class 0-9, not {validate._show(v)}")
+    else:
+        validate.number(e.get("seconds"), what, f"{field}.seconds", 0.0, 2.0)
 
 
 @functools.lru_cache(maxsize=None)
@@ -78,6 +119,10 @@ def _address(edit) -> tuple:
 
 def unit(analysis: dict, level: str, word: int, syllable: int | None = None, phoneme: int | None = None) -> dict:
     """The word / syllable / phoneme dict at that address (LafalInputError when there is none)."""
+    for v in (word, syllable, phoneme)[:LEVELS.index(level) + 1] if level in LEVELS else ():
+        if isinstance(v, bool) or not isinstance(v, int) or v < 0:      # -1 would be the last one
+            raise LafalInputError(f"The line has no {level} at word {word}, syllable {syllable}, "
+                                  f"phoneme {phoneme}.")
     try:
         w = analysis["words"][word]
         if level == "word":
@@ -197,6 +242,10 @@ def set_span(rec: dict, level: str, word: int, syllable: int | None, phoneme: in
     check_record(rec)
     if level not in LEVELS:
         raise LafalInputError(f"A span edit is of a word, syllable or phoneme, not {level!r}.")
+    from ..validate import MAX_SECONDS
+    for t in (start, end):
+        if not 0 <= t <= MAX_SECONDS:        # also NaN and infinity
+            raise LafalInputError(f"A time of {t:.6g} s is outside the line (0 s to 24 hours).")
     if not end >= start:
         raise LafalInputError(f"The end ({end:.3f} s) must not come before the start ({start:.3f} s).")
     w = unit(rec["base"], "word", word)
