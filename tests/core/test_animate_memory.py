@@ -4,15 +4,19 @@ Memory is measured by benchmarks/bench_animate_memory.py, not here."""
 from __future__ import annotations
 
 import contextlib
+import dataclasses
+import functools
 import io
 import json
 
+import numpy as np
 import pytest
 
 from addon.core import coart
 from addon.core.__main__ import main
 from addon.core.analyze import analyze
 from addon.core.commands import LazyObject, json_line, write_json_line
+from addon.core.coart import constraints, dominance
 from addon.core.commands.animate import lazy_channels
 from tests.helpers import TABLE5_SENTENCES
 
@@ -63,3 +67,74 @@ def test_keys_made_one_channel_at_a_time_are_those_of_all_channels_together(monk
     want = json_line(coart.animate(a, frames="none"), compact=True) + "\n"
     monkeypatch.setattr(coart, "KEYS_TOGETHER", 0)   # what a clip longer than keys.BLOCK frames does
     assert _streamed(a, frames="none") == want
+
+
+def _long_text(words: int) -> str:
+    out, n, i = [], 0, 0
+    while n < words:
+        out.append(TABLE5_SENTENCES[i % len(TABLE5_SENTENCES)])
+        n += len(out[-1].split())
+        i += 1
+    return " ".join(out)
+
+
+def _chunk_mismatches(analysis, fps, start, controls, chunk_frames, margin=None):
+    """Run the per-frame passes chunk by chunk (coart._Chunks) and count the chunks whose kept frames differ in any
+    bit from the whole clip's run_passes (values, class weights, mandatory); and the number of chunks."""
+    c = coart.make_controls(**controls)
+    whole = coart.run_passes(analysis, fps, start, c, keep_blended=False)
+    chunks = coart._Chunks(whole["timed"], whole["plan"], whole["context"], c, chunk_frames)
+    if margin is not None:
+        chunks.margin = margin
+    scaled = functools.partial(coart._scaled, controls=c)
+    bad = n = 0
+    for sub, segs, phon, pauses, keep in chunks:
+        n += 1
+        values, cls_w = dominance.blend(segs, ctx=sub, controls=c, target_of=scaled)
+        fixed = constraints.apply(values, cls_w, ctx=sub, timed=phon, controls=c, target_of=scaled,
+                                  plan=dataclasses.replace(whole["plan"], pauses=pauses))
+        rows = slice(sub.first_frame - start + keep.start, sub.first_frame - start + keep.stop)
+        bad += not (np.array_equal(values[keep], whole["values"][rows])
+                    and np.array_equal(cls_w[keep], whole["class_weights"][rows])
+                    and np.array_equal(fixed.mandatory[keep], whole["mandatory"][rows]))
+    return bad, n
+
+
+LONG = _long_text(1500)   # ~7,800 segments: more than one batch of dominance.CHUNK
+
+
+@pytest.mark.parametrize("text,fps,start,controls", [
+    (LONG, 24, 1, {}),
+    (LONG, 60, 0, {"min_hold": 0.12, "style": "clear"}),
+    ((MIXED + " ") * 12, 23.976, 100, {"smoothing": 0.1, "min_hold": 0.0}),
+    ((MIXED + " ") * 12, 30, 7, {"anticipation": 0.08, "min_hold": 0.2, "rest_pause": 0.1}),
+])
+def test_per_frame_passes_in_chunks_give_the_whole_clips_arrays_bit_for_bit(text, fps, start, controls):
+    bad, n = _chunk_mismatches(analyze(text), fps, start, controls, chunk_frames=250)
+    assert n > 10 and bad == 0
+
+
+def test_chunks_without_their_margin_would_differ():
+    # the comparison above sees a chunk edge's effect: with no margin of frames computed beyond the kept ones
+    # (the hold filter's padding, vowels cut by the edge) chunks come out different
+    bad, n = _chunk_mismatches(analyze(LONG), 60, 1, {"min_hold": 0.12}, chunk_frames=250, margin=0)
+    assert bad > n // 2
+
+
+@pytest.mark.parametrize("frames", ["weights", "none"])
+def test_chunked_streamed_animation_is_byte_identical_to_the_unchunked_document(frames):
+    for text in (LONG, (MIXED + " ") * 12):
+        a = analyze(text)
+        want = json_line(coart.animate(a, fps=25, frames=frames), compact=True) + "\n"
+        assert _streamed(a, fps=25, frames=frames, chunk_frames=400) == want
+
+
+def test_a_clip_starting_before_frame_zero_is_not_cut():
+    # the chunks' window rows are exact only for start frames >= 0 (see coart._Chunks)
+    a = analyze(LONG)
+    c = coart.make_controls()
+    whole = coart.run_passes(a, 24, -50, c, keep_blended=False)
+    chunks = list(coart._Chunks(whole["timed"], whole["plan"], whole["context"], c, 250))
+    assert len(chunks) == 1
+    assert _streamed(a, start_frame=-50, chunk_frames=250) == json_line(coart.animate(a, start_frame=-50),
+                                                                        compact=True) + "\n"

@@ -36,6 +36,7 @@ controls.py from data/controls.tsv; viseme classes: phonemes.Viseme from data/vi
 """
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 
@@ -43,7 +44,8 @@ import numpy as np
 
 from ..errors import LafalInputError
 from ..gcpause import no_gc
-from . import constraints, dominance, keys, segments, targets, timings
+from .. import phonemes
+from . import constraints, dominance, hold, keys, segments, targets, timings
 from .controls import Controls, check_fps, make_controls
 from .frames import FrameContext
 from .report import format_report, report
@@ -179,22 +181,119 @@ class _Rounded:
         return d / self.scale if d.dtype == np.uint16 else d.copy()
 
 
-def _rounded_passes(timed, plan, ctx: FrameContext, c: Controls, weights: bool):
-    """Pass 3 and 4 (as run_passes), their results kept rounded as the keys and frame weights read them:
-    (values _Rounded, mandatory (frames, C) bool, class weights _Rounded or None). The float arrays are let go
-    as soon as they are stored."""
+CHUNK_FRAMES = 1 << 15   # frames per chunk of the per-frame passes in animation_parts (tests lower it)
+
+
+def _rounded_passes(timed, plan, ctx: FrameContext, c: Controls, weights: bool, chunk_frames: int | None = None):
+    """Pass 3 and 4 (as run_passes) a chunk of frames at a time, their results kept rounded as the keys and the
+    frame weights read them: (values _Rounded, mandatory (frames, C) bool, class weights _Rounded or None). Each
+    chunk's float arrays are let go as soon as they are stored; see _Chunks for why a chunk is exact."""
     scaled = functools.partial(_scaled, controls=c)
-    values, cls_w = dominance.blend(plan.segments, ctx=ctx, controls=c, target_of=scaled)
-    fixed = constraints.apply(values, cls_w, ctx=ctx, timed=timed, plan=plan, controls=c, target_of=scaled)
-    rows = slice(0, ctx.count)
-    store = _Rounded(ctx.count, values.shape[1], keys.DECIMALS)
-    store.put(rows, values)
-    del values
-    w_store = None
-    if weights:
-        w_store = _Rounded(ctx.count, cls_w.shape[1], 3)
-        w_store.put(rows, cls_w)
-    return store, fixed.mandatory, w_store
+    n_c = len(targets.channels())
+    store = _Rounded(ctx.count, n_c, keys.DECIMALS)
+    w_store = _Rounded(ctx.count, targets.N_CLASSES, 3) if weights else None
+    mandatory = None
+    chunks = _Chunks(timed, plan, ctx, c, CHUNK_FRAMES if chunk_frames is None else chunk_frames)
+    for sub, segs, phon, pauses, keep in chunks:
+        values, cls_w = dominance.blend(segs, ctx=sub, controls=c, target_of=scaled)
+        fixed = constraints.apply(values, cls_w, ctx=sub, timed=phon, plan=dataclasses.replace(plan, pauses=pauses),
+                                  controls=c, target_of=scaled)
+        rows = slice(keep.start + sub.first_frame - ctx.first_frame, keep.stop + sub.first_frame - ctx.first_frame)
+        store.put(rows, values[keep])
+        if w_store is not None:
+            w_store.put(rows, cls_w[keep])
+        if mandatory is None:
+            mandatory = fixed.mandatory if sub.count == ctx.count else np.zeros((ctx.count, n_c), dtype=bool)
+        if mandatory is not fixed.mandatory:
+            mandatory[rows] = fixed.mandatory[keep]
+        del values, cls_w, fixed
+    return store, mandatory, w_store
+
+
+class _Chunks:
+    """The chunks of frames the per-frame passes run on: (sub FrameContext, segments, timed phonemes, long pauses,
+    rows of the chunk's arrays to keep). One chunk (the whole clip, as run_passes) unless the clip is longer than
+    ``chunk_frames`` and starts at frame >= 0.
+
+    Why a chunk's kept frames are exactly those of the whole clip: every step is local in frames.
+    * Dominance (pass 3) at a frame is a sum over the segments whose window reaches it, in segment order: the chunk
+      gets every segment within twice the widest window (REACH) of its frames, and dominance.blend sums them in
+      batches of dominance.CHUNK segments, so the chunk's list is led by inert segments (far outside the clip, one
+      of every unit of the clip first, so the channels it groups are the same) that put every real segment at
+      its index of the whole clip modulo dominance.CHUNK: the same batches, the same sums, bit for bit. Its window
+      rows are (seconds x fps + start) - first frame: exact for either first frame when start >= 0.
+    * Constraints (pass 4) per frame (pause gain, pulls on contact rows) are the same frame by frame; the closure
+      and vowel spans are computed from the phonemes around the chunk, with at least two p/b/m/f/v and CONTEXT
+      seconds beyond it on each side (a span depends on its neighbours and on the nearest closure before and
+      after it). What the chunk's edges change — the hold filter's padding (2 x (w-1) frames per filter, two
+      filters) and a vowel cut by the edge (its frames, widened by w) — stays within the margin computed on both
+      sides of the kept frames and dropped: 4(w-1) + 2w + the longest vowel + 8 frames.
+    tests/core/test_animate_memory.py checks chunked == unchunked on texts with and without pauses."""
+
+    CONTEXT = 2.0   # seconds of phonemes beyond a chunk's computed frames
+    REACH = 2.0     # ... of segments: times the widest dominance window, plus a second
+
+    def __init__(self, timed, plan, ctx: FrameContext, c: Controls, chunk_frames: int):
+        self.timed, self.plan, self.ctx, self.c = timed, plan, ctx, c
+        w = hold.frames_for(c.effective_min_hold, ctx.fps)
+        s_f = ctx.frame_of(np.array([p.start for p in timed]))
+        e_f = ctx.frame_of(np.array([p.end for p in timed]))
+        vowel = np.isin([p.symbol for p in timed], phonemes.VOWELS)
+        longest = int(math.ceil(float((e_f - s_f)[vowel].max()))) if vowel.any() else 0
+        self.margin = 4 * max(w - 1, 0) + 2 * w + longest + 8
+        self.size = max(int(chunk_frames), 4 * self.margin)
+        self.s_f, self.e_f = s_f, e_f
+        self.whole = ctx.count <= self.size + 2 * self.margin or ctx.start_frame < 0
+
+    def __iter__(self):
+        ctx, plan = self.ctx, self.plan
+        if self.whole:
+            yield ctx, plan.segments, self.timed, plan.pauses, slice(0, ctx.count)
+            return
+        segs = plan.segments
+        seg_end = np.maximum.accumulate(np.array([s.end for s in segs]))            # for searchsorted:
+        seg_start = np.minimum.accumulate(np.array([s.start for s in segs])[::-1])[::-1]   # both sorted
+        names = list(dict.fromkeys(s.unit for s in segs))
+        reach = self.REACH * _widest_window(names, self.c) + 1.0
+        far = (-1.0 - reach) * 10.0 - abs(ctx.last_frame - ctx.start_frame) / ctx.fps * 10.0
+        cons = np.flatnonzero(np.isin([int(p.viseme) for p in self.timed],
+                                      [int(v) for v in constraints.constrained_classes()]))
+        lead = self.c.anticipation
+        p_a = np.array([a - lead for a, _ in plan.pauses])
+        p_b = np.array([b - lead for _, b in plan.pauses])
+        fps, s0, first, end = ctx.fps, ctx.start_frame, ctx.first_frame, ctx.first_frame + ctx.count
+        ctx_f = self.CONTEXT * fps
+        for k0 in range(first, end, self.size):
+            k1 = min(k0 + self.size, end)
+            e0, e1 = max(k0 - self.margin, first), min(k1 + self.margin, end)
+            sub = FrameContext(fps, s0, e0, e1 - e0)
+            t0, t1 = (e0 - s0) / fps, (e1 - 1 - s0) / fps
+            i0 = int(np.searchsorted(seg_end, t0 - reach, side="left"))
+            i1 = int(np.searchsorted(seg_start, t1 + reach, side="right"))
+            n_pad = i0 % dominance.CHUNK
+            while n_pad < len(names):
+                n_pad += dominance.CHUNK
+            pads = [segments.Segment(far, far, names[k % len(names)], "rest", phonemes.Viseme.REST)
+                    for k in range(n_pad)]
+            j0 = int(np.searchsorted(self.e_f, e0 - ctx_f, side="left"))
+            j1 = int(np.searchsorted(self.s_f, e1 + ctx_f, side="right"))
+            k = int(np.searchsorted(cons, j0))          # two constrained phonemes before, two after
+            j0 = max(int(cons[k - 2]) - 2, 0) if k >= 2 else 0
+            k = int(np.searchsorted(cons, j1))
+            j1 = min(int(cons[k + 1]) + 3, len(self.timed)) if k + 1 < len(cons) else len(self.timed)
+            near = np.flatnonzero((p_b > t0 - 1.0) & (p_a < t1 + 1.0)).tolist()
+            yield sub, pads + segs[i0:i1], self.timed[j0:j1], [plan.pauses[q] for q in near], \
+                slice(k0 - e0, k1 - e0)
+
+
+def _widest_window(units, c: Controls) -> float:
+    """Seconds beyond its core a segment's dominance reaches at most (dominance.blend's window, any unit)."""
+    out = 0.0
+    for u in units:
+        P = dominance.params(u)
+        theta = np.minimum(P[1], P[2]).min() * c.theta_gain
+        out = max(out, float((math.log(1 / dominance.EPS) / theta) ** (1 / P[3].min())))
+    return out
 
 
 KEYS_TOGETHER = keys.BLOCK   # frames up to which all channels' keys are made in one call (tests lower it)
@@ -224,13 +323,14 @@ def _weight_items(frames, store: _Rounded):
                     for f, k in zip(frames[a:a + FRAME_BLOCK].tolist(), range(0, len(flat), n_c)))
 
 
-def animation_parts(analysis: dict, fps: float = 24.0, start_frame: int = 1, frames: str = "weights",
-                    **controls) -> list[tuple[str, object]]:
+def animation_parts(analysis: dict, fps: float = 24.0, start_frame: int = 1, frames: str = "weights", *,
+                    chunk_frames: int | None = None, **controls) -> list[tuple[str, object]]:
     """animate()'s document as (key, value) pairs in its order, for a writer that encodes it a piece at a time
     (commands.write_json_line): the values of "channels" (an iterator of (name, keys) pairs), "phonemes",
     "frames" and "diphones" (iterators of items) are made while they are written. The same JSON as animate(),
     at a fraction of the memory: the per-frame results are kept rounded (uint16) and the keys made a channel at a
-    time; a caller that passes the analysis without keeping it lets it go once it is read."""
+    time; a caller that passes the analysis without keeping it lets it go once it is read. ``chunk_frames``: frames
+    per chunk of the per-frame passes (default CHUNK_FRAMES; the result does not depend on it)."""
     if frames not in ("weights", "none"):
         raise LafalInputError(f"frames must be 'weights' or 'none', not {frames!r}.")
     fps = check_fps(fps)
@@ -242,7 +342,7 @@ def animation_parts(analysis: dict, fps: float = 24.0, start_frame: int = 1, fra
         del analysis
         plan = segments.plan(timed, total=total, controls=c, fps=fps, long_pauses=long_pauses)
         ctx = FrameContext.covering(plan.end_time, fps, start_frame)
-        store, mandatory, w_store = _rounded_passes(timed, plan, ctx, c, frames == "weights")
+        store, mandatory, w_store = _rounded_passes(timed, plan, ctx, c, frames == "weights", chunk_frames)
     dip, gaps, merged_i = plan.diphones, plan.gaps, plan.merged
     del plan                                # the segments (the largest part of the plan) go
     fr = functools.partial(_frame_of, start_frame=start_frame, fps=fps)
