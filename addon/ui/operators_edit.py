@@ -14,7 +14,7 @@ from bpy.props import EnumProperty, FloatProperty, IntProperty, StringProperty
 from ..blender import line, mapping, scene as scene_mod, timings_store
 from ..core import tables
 from ..core.errors import LafalError, LafalInputError
-from ..core.exchange import edits, formats
+from ..core.exchange import edits, files, formats
 
 LEVEL_ITEMS = [("word", "Word", "A whole word"), ("syllable", "Syllable", "One syllable"),
                ("phoneme", "Phoneme", "One sound")]
@@ -263,8 +263,8 @@ class LAFAL_OT_import_timings(bpy.types.Operator):
             lid = _line_id(context, self.line_id)
             start = self.start_frame if self.start_frame != UNSET else getattr(s, "start_frame", 1)
             sound_file = bpy.path.abspath(self.audio) if self.audio else ""
-            if sound_file and not os.path.isfile(sound_file):
-                raise LafalInputError(f"The sound {self.audio} does not exist.")
+            if sound_file:
+                files.check_input(sound_file, "the sound")
             planned = []       # everything is read before the first line is written
             cast, notes = timings_store.cast_voices(path, _target(context, self.target))
             for msg in notes:
@@ -318,13 +318,9 @@ class LAFAL_OT_export_timings(_LineOp, bpy.types.Operator):
                                   voice=timings_store.character_of(obj), sound_file=rec.get("sound", ""),
                                   extended=self.extended_shapes.upper())
             path = bpy.path.abspath(self.filepath)
-            with open(path, "w", encoding="utf-8", newline="\n") as fh:
-                fh.write(text)
+            files.write_text(path, text, devices=False)     # replaced whole, or left as it was
         except LafalError as exc:
             self.report({"ERROR"}, str(exc))
-            return {"CANCELLED"}
-        except OSError as exc:
-            self.report({"ERROR"}, f"Cannot write {self.filepath}: {exc.strerror or exc}.")
             return {"CANCELLED"}
         self.report({"INFO"}, f"Lafal: wrote {path} ({self.format}).")
         return {"FINISHED"}

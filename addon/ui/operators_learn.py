@@ -162,7 +162,7 @@ class LAFAL_OT_export_captions(bpy.types.Operator):
         return {"RUNNING_MODAL"}
 
     def execute(self, context):
-        from ..core.exchange import captions as cap
+        from ..core.exchange import captions as cap, files
         s = context.scene.lafal
         try:
             obj = _target(context)
@@ -172,14 +172,10 @@ class LAFAL_OT_export_captions(bpy.types.Operator):
             offset = (rec.get("start_frame", 1) - context.scene.frame_start) / scene_mod.fps(context.scene)
             fn = cap.vtt if self.format == "vtt" else cap.srt
             out = fn(rec["analysis"], unit=self.unit, offset=max(0.0, offset))
-            path = bpy.path.abspath(self.filepath) or f"lafal_{s.line_id}.{self.format}"
-            with open(path, "w", encoding="utf-8") as fh:
-                fh.write(out)
+            path = bpy.path.abspath(self.filepath)
+            files.write_text(path, out, devices=False)     # replaced whole, or left as it was
         except LafalError as exc:
             report(self, {"ERROR"}, str(exc))
-            return {"CANCELLED"}
-        except OSError as exc:
-            report(self, {"ERROR"}, f"Cannot write the captions ({exc.strerror or exc}).")
             return {"CANCELLED"}
         report(self, {"INFO"}, "Lafal: captions written to {path}.", path=path)
         return {"FINISHED"}
@@ -231,14 +227,14 @@ class LAFAL_OT_compare(bpy.types.Operator):
 
     def execute(self, context):
         from ..core.commands.compare import compare
+        from ..core.exchange import files
         s = _settings(context)
         text = _text(context)
         path = bpy.path.abspath(self.filepath)
         try:
             if not text:
                 raise LafalInputError("There is no dialogue text; type the line the learner read.")
-            if not path or not os.path.isfile(path):
-                raise LafalInputError(f"The recording {self.filepath or '(none)'} does not exist.")
+            files.check_input(path, "the recording")
             voice, _ = prefs.voice_and_pitch(s, context)
             rep = compare(text, path, voice=voice)
         except LafalError as exc:

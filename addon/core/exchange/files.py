@@ -96,10 +96,31 @@ def read_bytes(path: str) -> bytes:
     return raw
 
 
-def write_text(path: str, text: str) -> None:
+def check_input(path: str, what: str) -> str:
+    """``path`` if it is an existing regular file; else one sentence that says what it is instead (a folder, a
+    pipe or device, nothing) — "does not exist" for a folder sends the user looking in the wrong place."""
+    if not path:
+        raise LafalInputError(f"Choose {what}.")
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        raise LafalInputError(f"{what.capitalize()} {path} does not exist.") from None
+    except OSError as exc:
+        raise LafalInputError(f"Cannot read {what} {path}: {exc.strerror or exc}.") from None
+    if stat.S_ISDIR(st.st_mode):
+        raise LafalInputError(f"{what.capitalize()} {path} is a folder; choose a file in it.")
+    if not stat.S_ISREG(st.st_mode):
+        raise LafalInputError(f"{what.capitalize()} {path} is not a regular file (a device, pipe or socket).")
+    return path
+
+
+def write_text(path: str, text: str, devices: bool = True) -> None:
     """Write ``text`` (UTF-8, \\n line ends) to ``path``: a regular file is replaced whole (through a temporary
     file beside it, keeping an existing file's mode), or left as it was on any failure; a device or pipe
-    (/dev/null, /dev/stdout, a shell's process substitution) is written in place; a folder is refused."""
+    (/dev/null, /dev/stdout, a shell's process substitution) is written in place when ``devices`` (the CLI) and
+    refused otherwise (Blender: a FIFO without a reader would block it); a folder is refused."""
+    if not path:
+        raise LafalInputError("Choose a file to write.")
     try:
         data = text.encode("utf-8")
     except UnicodeEncodeError:
@@ -115,6 +136,8 @@ def write_text(path: str, text: str) -> None:
     except OSError as exc:
         raise LafalInputError(f"Cannot write {path}: {exc.strerror or exc}.") from None
     if st is not None and not stat.S_ISREG(st.st_mode):
+        if not devices:
+            raise LafalInputError(f"Cannot write {path}: it is not a regular file (a device, pipe or socket).")
         try:
             with open(real, "wb") as fh:
                 fh.write(data)
