@@ -20,6 +20,7 @@ from .frames import FrameContext
 CORE = 0.8        # fraction of a phoneme around its centre where its dominance is full
 EPS = 1e-3        # dominance below EPS*alpha is cut (and subtracted, so the cut is continuous)
 CHUNK = 4000      # segments per numpy batch (bounds memory for long dialogue)
+FUSED = 1 << 16   # (pairs or frames) x channels up to which all channels go through one numpy call
 
 
 @functools.lru_cache(maxsize=None)
@@ -127,15 +128,27 @@ def blend(segs, *, ctx: FrameContext, controls, target_of):
         D = alpha[u] * np.maximum(np.exp(-theta * dc) - EPS, 0.0)       # (pairs, groups)
         tg = T[u]
         num_c, den_c = num[f_lo:f_hi], den_g[f_lo:f_hi]
-        for j in range(n_c):
-            num_c[:, j] += np.bincount(fi, weights=D[:, grp[j]] * tg[:, j], minlength=span)
-        for g in range(len(uniq)):
-            den_c[:, g] += np.bincount(fi, weights=D[:, g], minlength=span)
+        if len(fi) * n_c <= FUSED:
+            # one bincount over (frame, channel) bins: each bin sums its pairs in the same order as the
+            # per-channel bincounts below, so the same floats, with ~3 numpy calls instead of ~5 per channel
+            num_c += np.bincount((fi[:, None] * n_c + np.arange(n_c)).ravel(), weights=(D[:, grp] * tg).ravel(),
+                                 minlength=span * n_c).reshape(span, n_c)
+            n_g = len(uniq)
+            den_c += np.bincount((fi[:, None] * n_g + np.arange(n_g)).ravel(), weights=D.ravel(),
+                                 minlength=span * n_g).reshape(span, n_g)
+        else:
+            for j in range(n_c):
+                num_c[:, j] += np.bincount(fi, weights=D[:, grp[j]] * tg[:, j], minlength=span)
+            for g in range(len(uniq)):
+                den_c[:, g] += np.bincount(fi, weights=D[:, g], minlength=span)
         cls_w[f_lo:f_hi] += np.bincount(fi * n_k + vis[seg], weights=D @ gsize / n_c,
                                         minlength=span * n_k).reshape(span, n_k)
     np.maximum(den_g, 1e-300, out=den_g)
     values = num
-    for j in range(n_c):  # in place, a column at a time: no (frames x channels) temporaries
-        values[:, j] /= den_g[:, grp[j]]
+    if n_f * n_c <= FUSED:
+        values /= den_g[:, grp]
+    else:
+        for j in range(n_c):  # in place, a column at a time: no (frames x channels) temporaries
+            values[:, j] /= den_g[:, grp[j]]
     cls_w /= np.maximum(cls_w.sum(axis=1, keepdims=True), 1e-300)
     return values, cls_w

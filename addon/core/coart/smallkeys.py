@@ -13,6 +13,7 @@ limit applies to each channel separately just as it does to them jointly (a conv
 """
 from __future__ import annotations
 
+from bisect import bisect_left
 from math import copysign
 
 from .keys import EXACT, HANDLE, MAX_ROUNDS, RATIO
@@ -37,19 +38,26 @@ def _significant(y: list, tolerance: float, w: int = 3) -> list:
     return keep
 
 
-def _tangent(x: list, y: list, k: int):
-    """keys._tangents at key k of one curve (at least two keys): (slope, left x-length, right x-length). It
-    depends on keys k-1, k and k+1 only."""
-    last = len(x) - 1
-    if k == 0:
-        hl0 = hr0 = x[1] - x[0]                                 # an end key mirrors its one neighbour
-        dl, dr = 0.0, (y[1] - y[0]) * 0.0                      # end keys: both secants masked (dl *= inner)
-    elif k == last:
-        hl0 = hr0 = x[k] - x[k - 1]
-        dl, dr = (y[k] - y[k - 1]) * 0.0, 0.0
+def _tangent(idx: list, y: list, n: int, k: int):
+    """keys._tangents at key k (``idx``: sorted key positions in the flat series of curves of n samples, ``y``
+    its values): (slope, left x-length, right x-length). It depends on keys k-1, k and k+1 only; x differences
+    inside a curve are differences of positions (whole numbers, exact as floats)."""
+    p = idx[k]
+    f = p % n
+    if f == 0:                                  # a curve's first key mirrors its one neighbour
+        q = idx[k + 1]
+        hl0 = hr0 = float(q - p)
+        dl = (y[p] - y[idx[k - 1]]) * 0.0 if k else 0.0       # end keys: both secants masked (dl *= inner)
+        dr = (y[q] - y[p]) * 0.0
+    elif f == n - 1:                            # ... and its last
+        o = idx[k - 1]
+        hl0 = hr0 = float(p - o)
+        dl = (y[p] - y[o]) * 0.0
+        dr = (y[idx[k + 1]] - y[p]) * 0.0 if k + 1 < len(idx) else 0.0
     else:
-        hl0, hr0 = x[k] - x[k - 1], x[k + 1] - x[k]
-        dl, dr = (y[k] - y[k - 1]) * 1.0, (y[k + 1] - y[k]) * 1.0
+        o, q = idx[k - 1], idx[k + 1]
+        hl0, hr0 = float(p - o), float(q - p)
+        dl, dr = (y[p] - y[o]) * 1.0, (y[q] - y[p]) * 1.0
     a, b = RATIO * hr0, RATIO * hl0
     hl = (hl0 if hl0 <= a else a) / HANDLE                      # all positive: no signed zeros to tell apart
     hr = (hr0 if hr0 <= b else b) / HANDLE
@@ -62,29 +70,27 @@ def _tangent(x: list, y: list, k: int):
     return t, hl, hr
 
 
-def _coef(x, y, tan, j):
-    """keys._coefs for key interval j (``tan``: a (slope, hl, hr) per key): (x0, h, y0, dy, A, B, C, Y1, Y2, Y3,
-    live)."""
-    x0, y0, y1 = x[j], y[j], y[j + 1]
+def _errors(idx: list, tan: list, y: list, ts: list, j: int) -> list:
+    """keys._Curves.errors (with keys._coefs) for the samples strictly inside key interval j:
+    [(sample, error - tolerance)]."""
+    p0, p1 = idx[j], idx[j + 1]
+    y0, y1 = y[p0], y[p1]
     m0, _, a = tan[j]
     m1, b, _ = tan[j + 1]
-    h = x[j + 1] - x0
+    h = float(p1 - p0)
     ca, cb = a / h, 1.0 - b / h
     ya, yb = y0 + m0 * a, y1 - m1 * b
     dy = y1 - y0
     live = (dy != 0) or (m0 != 0) or (m1 != 0)
-    return (x0, h, y0, dy, 3 * ca, 3 * cb - 6 * ca, 1 + 3 * ca - 3 * cb,
-            3 * (ya - y0), 3 * (y0 - 2 * ya + yb), dy + 3 * (ya - yb), live)
-
-
-def _errors(coef, lo: int, hi: int, ys: list, ts: list):
-    """keys._Curves.errors for the samples lo+1 .. hi-1 of one key interval: [(sample, error - tolerance)]."""
-    x0, h, y0, dy, A, B, C, Y1, Y2, Y3, live = coef
+    A = 3 * ca
+    B = 3 * cb - 6 * ca
+    C = 1 + A - 3 * cb
+    Y1, Y2, Y3 = 3 * (ya - y0), 3 * (y0 - 2 * ya + yb), dy + 3 * (ya - yb)
     A2, C3 = B + B, C + C + C
     out = []
-    for s in range(lo + 1, hi):
-        r = (s - x0) / h                # s is a sample strictly inside the interval: 0 < r < 1, r is its own clip
-        ysv, tsv = ys[s], ts[s]
+    for s in range(p0 + 1, p1):
+        r = (s - p0) / h                # a sample strictly inside the interval: 0 < r < 1, r is its own clip
+        ysv, tsv = y[s], ts[s]
         err = abs((y0 + dy * r) - ysv)
         if err <= tsv and live:
             u = r
@@ -102,6 +108,44 @@ def _errors(coef, lo: int, hi: int, ys: list, ts: list):
     return out
 
 
+def rounds(y: list, ts: list, n: int, idx: list, tan: list, groups: list, left: int) -> list:
+    """The greedy loop of keys.simplify_all, from a state it reached, to the end: ``y``/``ts`` the flat series
+    (curves of n samples end to end) and tolerances, ``idx`` the sorted key positions and ``tan`` their
+    (slope, hl, hr), ``groups`` the last evaluation ([(sample, excess)] per re-evaluated interval, in order),
+    ``left`` the rounds left of MAX_ROUNDS. Returns the sorted key positions."""
+    idx, tan = list(idx), list(tan)
+    for _ in range(left):
+        new = []
+        for grp in groups:              # one new key per offending interval: its worst sample (ties: all)
+            if grp:
+                worst = max([e for _, e in grp])
+                if worst > 0:
+                    new.extend([s for s, e in grp if e > 0 and e >= worst])
+        if not new:
+            return idx
+        for f in new:                   # in order: each lands after the ones before it
+            k = bisect_left(idx, f)
+            idx.insert(k, f)
+            tan.insert(k, None)
+        last = len(idx) - 1
+        # only the new keys and their neighbours can get another tangent (keys._changed compares them all)
+        near = sorted({j for f in new for k in (bisect_left(idx, f),) for j in (k - 1, k, k + 1) if 0 <= j <= last})
+        moved_l, moved_r = set(), set()    # keys whose left / right interval's curve changed
+        for k in near:
+            tk = _tangent(idx, y, n, k)
+            o = tan[k]
+            if o is None or not (o[0] == tk[0] and o[1] == tk[1]):
+                moved_l.add(k)
+            if o is None or not (o[0] == tk[0] and o[2] == tk[2]):
+                moved_r.add(k)
+            tan[k] = tk
+        changed = sorted({k for k in moved_r if k < last} | {k - 1 for k in moved_l if k > 0})
+        # (no interval from one curve's last key to the next curve's first)
+        groups = [_errors(idx, tan, y, ts, j) for j in changed if idx[j] % n != n - 1]
+    # did not converge: keep every offending frame
+    return sorted(set(idx) | {s for grp in groups for s, e in grp if e > 0})
+
+
 def simplify_channel(y: list, mand: list, tolerance: float) -> list:
     """Sorted kept sample indices of one channel (``y`` rounded floats, n >= 3; ``mand`` bools): what
     keys.simplify_all keeps for that row."""
@@ -112,42 +156,9 @@ def simplify_channel(y: list, mand: list, tolerance: float) -> list:
             keep[i] = True
     ts = [EXACT if mk else tolerance for mk in mand]
     idx = [i for i in range(n) if keep[i]]
-    x = [float(i) for i in idx]
-    ky = [y[i] for i in idx]
-    tan = [_tangent(x, ky, k) for k in range(len(idx))]
-    groups = [_errors(_coef(x, ky, tan, j), idx[j], idx[j + 1], y, ts) for j in range(len(idx) - 1)]
-    for _ in range(MAX_ROUNDS):
-        new = []
-        for grp in groups:
-            if grp:
-                worst = max([e for _, e in grp])
-                if worst > 0:
-                    new.extend([s for s, e in grp if e > 0 and e >= worst])
-        if not new:
-            break
-        old = dict(zip(idx, tan))
-        idx = sorted(idx + new)
-        x = [float(i) for i in idx]
-        ky = [y[i] for i in idx]
-        pos = {f: k for k, f in enumerate(idx)}
-        last = len(idx) - 1
-        # only the new keys and their neighbours can get another tangent (keys._changed compares them all)
-        near = sorted({j for f in new for j in (pos[f] - 1, pos[f], pos[f] + 1) if 0 <= j <= last})
-        tan = [old.get(f) for f in idx]
-        moved_l, moved_r = set(), set()    # keys whose left / right interval's curve changed
-        for k in near:
-            tk = _tangent(x, ky, k)
-            o = tan[k]
-            if o is None or not (o[0] == tk[0] and o[1] == tk[1]):
-                moved_l.add(k)
-            if o is None or not (o[0] == tk[0] and o[2] == tk[2]):
-                moved_r.add(k)
-            tan[k] = tk
-        changed = sorted({k for k in moved_r if k < last} | {k - 1 for k in moved_l if k > 0})
-        groups = [_errors(_coef(x, ky, tan, j), idx[j], idx[j + 1], y, ts) for j in changed]
-    else:  # did not converge: keep every offending frame
-        idx = sorted(set(idx) | {s for grp in groups for s, e in grp if e > 0})
-    return idx
+    tan = [_tangent(idx, y, n, k) for k in range(len(idx))]
+    groups = [_errors(idx, tan, y, ts, j) for j in range(len(idx) - 1)]
+    return rounds(y, ts, n, idx, tan, groups, MAX_ROUNDS)
 
 
 def sample_errors(x0s, hs, y0s, y1s, m0s, m1s, hrs, hls, xs, ys, ts) -> list:
