@@ -120,6 +120,10 @@ def test_frames_that_are_not_plain_numbers_are_one_sentence(tmp_path, name, data
     _refused(tmp_path, name, data)
 
 
+def test_a_moho_file_with_only_its_header_is_one_sentence(tmp_path):     # found by the import fuzz
+    _refused(tmp_path, "head.dat", "\ufeffMohoSwitch1\r\n", "no switch keys")
+
+
 def test_moho_frames_going_back_in_time_are_refused(tmp_path):
     _refused(tmp_path, "back.dat", "MohoSwitch1\n10 AI\n2 E\n20 rest\n", "frame")
 

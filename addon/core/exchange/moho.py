@@ -61,6 +61,8 @@ def read(text: str, fps: float = 24.0) -> list[MouthCue]:
                                   "the frames must increase.")
         last = f
         keys.append((files.seconds(max(f - 1, 0) / fps, f"time of frame {f} (line {n})"), r[1]))
+    if not keys:
+        raise LafalInputError("The Moho switch file has no switch keys (frame name lines) after MohoSwitch1.")
     return [MouthCue(a, b, v) for (a, v), (b, _) in zip(keys, keys[1:] + [keys[-1]])]
 
 
