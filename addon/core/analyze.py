@@ -6,6 +6,8 @@ g2p (letters → phonemes), syllables (FSA patterns), durations (text-only timin
 from __future__ import annotations
 
 import copy
+import functools
+import weakref
 from typing import Iterable, NamedTuple, Sequence
 
 from .lang import durations
@@ -71,9 +73,33 @@ def analyze(text: str, rate: float = 1.0, lexicon: ELexicon | None = None) -> di
         return _analyze(text, rate, lexicon)
 
 
+# Word structures across calls, per lexicon (a batch of dialogue lines repeats most of its words; a lexicon
+# resolves a word the same way every time, it caches that itself). WordStructure is immutable.
+_STRUCTURES: "weakref.WeakKeyDictionary[ELexicon, dict]" = weakref.WeakKeyDictionary()
+MAX_STRUCTURES = 200_000
+
+
+def _structure(word: str, lex: ELexicon, name: bool) -> WordStructure:
+    known = _STRUCTURES.get(lex)
+    if known is None:
+        known = _STRUCTURES[lex] = {}
+    out = known.get((word, name))
+    if out is None:
+        out = _word_structure(word, lex, name)
+        if len(known) < MAX_STRUCTURES:
+            known[(word, name)] = out
+    return out
+
+
+@functools.lru_cache(maxsize=65536)
+def _durations(syllables: tuple, before_pause: bool, rate: float) -> tuple:
+    """durations.word_durations, cached (a pure function of the symbols, the phrase position and the rate)."""
+    return tuple(map(tuple, durations.word_durations([list(s) for s in syllables], before_pause, rate)))
+
+
 def _entries(norm, lex: ELexicon, warnings: list[str]) -> list[WordEntry | PauseEntry]:
     """The normalised tokens as words with their structure and pauses; words without a vowel are skipped."""
-    cache: dict[tuple[str, bool], WordStructure] = {}
+    cache: dict[tuple[str, bool], WordStructure] = {}   # this text's words: their warnings are reported once
     entries: list[WordEntry | PauseEntry] = []
     for tok in norm.tokens:
         if tok.kind == "pause":
@@ -81,7 +107,7 @@ def _entries(norm, lex: ELexicon, warnings: list[str]) -> list[WordEntry | Pause
             continue
         struct = cache.get((tok.text, tok.name))
         if struct is None:
-            struct = cache[(tok.text, tok.name)] = _word_structure(tok.text, lex, tok.name)
+            struct = cache[(tok.text, tok.name)] = _structure(tok.text, lex, tok.name)
             warnings.extend(struct.warnings)
         if not struct.syllables:
             warnings.append(f"skipped '{tok.text}': it has no vowel to speak")
@@ -125,8 +151,8 @@ def _analyze(text: str, rate: float, lexicon: ELexicon | None) -> dict:
         key = (tok.text, before_pause)
         secs = dur_cache.get(key)
         if secs is None:
-            plain = [[ph.symbol for ph in syl.phones] for syl in struct.syllables]
-            secs = dur_cache[key] = durations.word_durations(plain, before_pause, rate)
+            plain = tuple(tuple(ph.symbol for ph in syl.phones) for syl in struct.syllables)
+            secs = dur_cache[key] = _durations(plain, before_pause, rate)
         w_start = round(t, ROUND)
         syl_out = []
         for syl, ds in zip(struct.syllables, secs):

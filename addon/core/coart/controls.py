@@ -101,7 +101,11 @@ class _Derived:
         return max(self.min_hold, 0.1) if self.style == "clear" else self.min_hold
 
     def as_dict(self) -> dict:
-        return asdict(self)
+        d = self.__dict__.get("_as_dict")          # kept on the (frozen) instance: make_controls reuses them
+        if d is None:
+            d = asdict(self)
+            object.__setattr__(self, "_as_dict", d)
+        return dict(d)                             # a new dict each time: callers may change it
 
 
 # The validated controls (frozen, hashable: the passes cache on them). Fields, defaults and ranges: controls.tsv.
@@ -114,6 +118,21 @@ STYLES = spec("style").values
 def make_controls(**kw) -> Controls:
     """Controls from keyword arguments (None = default); raises LafalInputError on unknown or out-of-range values."""
     kw = {k: v for k, v in kw.items() if v is not None}
+    try:   # repr tells -0.0 from 0.0 (equal, so one cache entry without it); the order is kept (first error)
+        key = tuple((k, type(v), repr(v), v) for k, v in kw.items())
+        hash(key)
+    except TypeError:                   # an unhashable value: not cached (and refused below)
+        return _make_controls(kw)
+    return _cached_controls(key)
+
+
+@functools.lru_cache(maxsize=256)
+def _cached_controls(key: tuple) -> Controls:
+    """make_controls for one set of arguments (a batch of lines shares its controls; Controls is frozen)."""
+    return _make_controls({k: v for k, _, _, v in key})
+
+
+def _make_controls(kw: dict) -> Controls:
     unknown = sorted(set(kw) - set(Controls.__dataclass_fields__))
     if unknown:
         raise LafalInputError(f"Unknown animation control {unknown[0]!r}; known: "
