@@ -3,10 +3,14 @@ it stays linear. Same process, same face, same planned curves:
 
     python benchmarks/bench_transactions.py [--lines 2000] [--base 500]
 
-For --base and --lines lines (word markers on): the lines written once with plain ``line.write`` (no run: the
-baseline), written again as one run over the first version (park, write, commit), and written a third time as a
-run whose last line fails (park, write, roll back). Prints seconds, µs per line, the run/plain ratio and the
---lines/--base ratio of each (linear: about --lines/--base). The CPU of this shared machine swings ±30 %.
+For --base and --lines lines (word markers on), each over a first version of the same lines (as regenerating a
+script does): written again line by line with plain ``line.write`` (no run, each line replacing its earlier
+version at once: the baseline, how generate wrote before runs were transactions), as one run (park every earlier
+version, write, commit) and as a run whose last line fails (park, write, roll back). Prints CPU seconds, µs per
+line, the --lines/--base growth of each and its ratio to the baseline at --lines. While a run writes, the earlier
+versions are still on the Key (muted), so the NLA holds up to twice the tracks; Blender's per-line costs grow with
+the tracks (strip name checks, lookups by name), hence a run costs somewhat more than the baseline. The CPU of
+this shared machine swings ±30 %.
 """
 from __future__ import annotations
 
@@ -49,6 +53,8 @@ def _planned(n: int):
 def measure(n: int) -> dict:
     obj, planned = _planned(n)
     scene = bpy.context.scene
+    for o, r, p, c in planned:     # the first version (not timed)
+        line.write(scene, o, p, r, c)
     t0 = time.process_time()
     for o, r, p, c in planned:
         line.write(scene, o, p, r, c)

@@ -266,7 +266,12 @@ class Run:
                     voices.add(os.path.abspath(bpy.path.abspath(snd.filepath)))
             coll.remove(s)
         _remove_ids(sounds)
-        self._remove_markers([(o, PARK + lid) for o, lid, n in self.marks if kept(n, lid)])
+        parked_marks = {}
+        for o, lid, n in self.marks:
+            if kept(n, lid):
+                parked_marks.setdefault(o.as_pointer(), (o, []))[1].append(PARK + lid)
+        for o, ids in parked_marks.values():
+            markers.remove_lines(self.scene, o, ids)
         self._unpark(lambda name, lid: not kept(name, lid))
         from . import line
         line._drop_unused_voices(voices)
@@ -327,52 +332,11 @@ class Run:
     # --- helpers ------------------------------------------------------------------------------------------------
     def _sweep_new(self, ids_of) -> None:
         """Remove what the run wrote under the line ids ``ids_of`` ({obj name: ids}): after parking, everything
-        under a run's line id is the run's."""
-        all_ids = set().union(*ids_of.values()) if ids_of else set()
-        if not all_ids:
-            return
-        chars = {}
+        under a run's line id is the run's (line.clear_lines: one pass per collection)."""
+        from . import line
         for name, ids in ids_of.items():
-            if not ids:
-                continue
-            obj = self.objs[name]
-            chars[scene_mod.character_id(obj, assign=False)] = ids
-            for owner in _nla_owners(obj):
-                ad = owner.animation_data
-                if ad is None:
-                    continue
-                if owner == targets.owner(obj):
-                    keys.clear_lines(owner, ids)     # one pass, and the rest track follows
-                life_acts, life_tracks = [], []
-                for t in ad.nla_tracks:
-                    act = t.strips[0].action if len(t.strips) else None
-                    if act is not None and act.get(life_mod.LIFE_PROP_ACTION) in ids:
-                        life_tracks.append(t)
-                        life_acts.append(act)
-                for t in life_tracks:
-                    ad.nla_tracks.remove(t)
-                _remove_ids(life_acts)
-                if not any(t.strips[0].action.get(life_mod.LIFE_PROP_ACTION) not in (None, "")
-                           for t in ad.nla_tracks if len(t.strips) and t.strips[0].action is not None):
-                    life_mod.clear_track(owner)       # no life line left: its rest track goes too
-            key = targets.owner(obj)
-            self._remove_markers([(key, lid) for lid in ids])
-        se = self.scene.sequence_editor
-        if se is not None:
-            coll, sounds = compat.strips(se), []
-            for s in [s for s in coll if s.get(keys.LINE_PROP) in all_ids]:
-                ids = chars.get(s.get(sound.CHAR_PROP), all_ids if s.get(sound.CHAR_PROP) is None else ())
-                if s.get(keys.LINE_PROP) in ids:
-                    sounds.append(getattr(s, "sound", None))
-                    coll.remove(s)
-            _remove_ids(sounds)
-        vid = bpy.data.scenes.get(self.vid_name)
-        if vid is not None and vid.sequence_editor is not None:
-            coll, sounds = compat.strips(vid.sequence_editor), []
-            for s in [s for s in coll if s.get(captions.KIND_PROP) and s.get(keys.LINE_PROP) in all_ids]:
-                sounds.append(getattr(s, "sound", None))   # the line's sound copied into the captions scene
-                coll.remove(s)
-            _remove_ids(sounds)
+            if ids:
+                line.clear_lines(self.scene, self.objs[name], sorted(ids))
 
     def _unpark(self, which) -> None:
         """Put the parked versions ``which(obj name, line id)`` back as they were."""
@@ -434,32 +398,6 @@ class Run:
                 if txt is not None:
                     txt.clear()
                     txt.write(body)
-
-    def _remove_markers(self, slots) -> None:
-        """The markers recorded for [(owner, line id)], in one pass over the scene's markers; their records go."""
-        wanted, found = {}, []
-        for owner, lid in slots:
-            rec = owner.get(markers.RECORD)
-            slot = markers._slot(lid)
-            if rec is None or slot not in rec:
-                continue
-            for r in rec[slot]:
-                k = (str(r["name"]), int(r["frame"]))
-                wanted[k] = wanted.get(k, 0) + 1
-            found.append((rec, slot))
-        if not wanted:
-            return
-        tm = self.scene.timeline_markers
-        mine = []
-        for m in tm:
-            k = (m.name, m.frame)
-            if wanted.get(k):
-                wanted[k] -= 1
-                mine.append(m)
-        for m in mine:
-            tm.remove(m)
-        for rec, slot in found:
-            del rec[slot]
 
 
 def write_lines(scene, planned, run: Run | None = None) -> list[dict]:
