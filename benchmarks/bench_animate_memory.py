@@ -4,7 +4,9 @@
     python benchmarks/bench_animate_memory.py [--words 100000] [--base 10000]
 
 Each run is its own process (peak memory = its ru_maxrss); the JSON goes to /dev/null. The text is the ten
-Table-5 sentences repeated, as one line (one document).
+Table-5 sentences repeated, as one line (one document; no punctuation, so no pause to cut at). Times: wall and
+CPU seconds (user + system) of the command in the child; the time ratio is of CPU seconds, which the shared machine's load
+changes less than wall time.
 """
 from __future__ import annotations
 
@@ -37,12 +39,13 @@ def text_of(words: int) -> str:
 def child(mode: str, path: str) -> None:
     sys.path.insert(0, str(ROOT))
     from addon.core.__main__ import main
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     with open(os.devnull, "w") as null, contextlib.redirect_stdout(null):
         code = main(["animate", "--json", "--frames", mode, "--file", path])
     dt = time.perf_counter() - t0
+    cpu = time.process_time() - c0
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    print(json.dumps({"code": code, "seconds": dt, "peak_mb": rss}), file=sys.stderr)
+    print(json.dumps({"code": code, "seconds": dt, "cpu": cpu, "peak_mb": rss}), file=sys.stderr)
 
 
 def run(mode: str, words: int, tmp: str) -> dict:
@@ -65,9 +68,9 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         for mode in ("none", "weights"):
             b, big = run(mode, a.base, tmp), run(mode, a.words, tmp)
-            print(f"--frames {mode:<7}  {a.base:>7} words {b['seconds']:6.1f} s {b['peak_mb']:6.0f} MB   "
-                  f"{a.words:>7} words {big['seconds']:6.1f} s {big['peak_mb']:6.0f} MB   "
-                  f"ratio time {big['seconds'] / b['seconds']:4.1f} memory {big['peak_mb'] / b['peak_mb']:4.1f}"
+            print(f"--frames {mode:<7}  {a.base:>7} words {b['seconds']:6.1f} s (cpu {b['cpu']:5.1f}) {b['peak_mb']:5.0f} MB"
+                  f"   {a.words:>7} words {big['seconds']:6.1f} s (cpu {big['cpu']:5.1f}) {big['peak_mb']:5.0f} MB   "
+                  f"ratio cpu {big['cpu'] / b['cpu']:4.1f} memory {big['peak_mb'] / b['peak_mb']:4.1f}"
                   + ("" if big["code"] == 0 else f"   exit {big['code']}"))
 
 
