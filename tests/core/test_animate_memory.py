@@ -100,7 +100,7 @@ def _chunk_mismatches(analysis, fps, start, controls, chunk_frames, margin=None)
     return bad, n
 
 
-LONG = _long_text(1500)   # ~7,800 segments: more than one batch of dominance.CHUNK
+LONG = _long_text(1000)   # ~5,200 segments: more than one batch of dominance.CHUNK
 
 
 @pytest.mark.parametrize("text,fps,start,controls", [
@@ -138,3 +138,14 @@ def test_a_clip_starting_before_frame_zero_is_not_cut():
     assert len(chunks) == 1
     assert _streamed(a, start_frame=-50, chunk_frames=250) == json_line(coart.animate(a, start_frame=-50),
                                                                         compact=True) + "\n"
+
+
+def test_rounded_store_gives_np_round_also_for_values_outside_its_codes():
+    x = np.random.default_rng(3).random((50, 4)) * 2
+    store = coart._Rounded(100, 4, 4)
+    store.put(slice(0, 50), x)
+    assert store.data.dtype == np.uint16 and np.array_equal(store.rounded(slice(1, 3))[:50], np.round(x[:, 1:3], 4))
+    y = x.copy()
+    y[3, 2], y[7, 0] = 7.25, -0.5          # beyond uint16 codes: the store turns into the rounded floats
+    store.put(slice(50, 100), y)
+    assert np.array_equal(store.rounded(), np.round(np.concatenate([x, y]), 4))
