@@ -188,3 +188,27 @@ def test_a_reader_that_goes_away_gets_no_traceback(argv):
     p.stdout.close()                                        # `| head -c 10`
     err = p.stderr.read().decode()
     assert p.wait(timeout=120) in (0, 141) and "Traceback" not in err, err
+
+
+# ---- export of timings the contract allows but Lafal never writes (found by fuzzing export) -------------------
+SPARSE = {   # words and syllables without start/end (optional in the contract), a word without syllables
+    "no word spans": {"words": [{"syllables": [{"phonemes": [{"symbol": "s", "start": 0.0, "end": 0.1},
+                                                             {"symbol": "a", "start": 0.1, "end": 0.25}]}]}]},
+    "a word without syllables": {"words": [{"text": "x", "start": 0, "end": 0.1, "syllables": []},
+                                           {"text": "a", "start": 0.1, "end": 0.3, "syllables": [
+                                               {"phonemes": [{"symbol": "a", "start": 0.1, "end": 0.3}]}]}]},
+    "a syllable without phonemes": {"words": [{"syllables": [{"phonemes": []}, {"phonemes": [
+        {"symbol": "a", "start": 0.0, "end": 0.2}]}]}]},
+    "flat phonemes": {"phonemes": [{"symbol": "a", "start": 0.0, "end": 0.2}]},
+}
+
+
+@pytest.mark.parametrize("fmt", ["pg2", "pgo", "audacity", "srt", "vtt", "rhubarb-tsv", "moho"])
+@pytest.mark.parametrize("case", SPARSE, ids=list(SPARSE))
+def test_export_of_sparse_timings_is_output_or_one_error(tmp_path, case, fmt):
+    p = tmp_path / "t.json"
+    p.write_text(json.dumps(SPARSE[case]))
+    code, out, err = _run(["export", "--format", fmt, "--timings", str(p)])
+    _valid_output(code, out, err)
+    if code == 0:
+        assert out.strip()

@@ -1,7 +1,8 @@
 """Issue 9 fuzz of the import formats (the pattern of test_fuzz_json.py): any Papagayo .pg2/.pgo, Rhubarb
 TSV/JSON/XML, Moho or Audacity file — mostly well-formed, with hostile numbers, labels, line breaks, truncation
 and bytes mixed in — gives exit 0 with one valid ANALYSIS JSON line whose times pass the contract (at most a day),
-or exit 2 with one `error:` line; never a traceback."""
+or exit 2 with one `error:` line; never a traceback. And the other way: any timings JSON (test_fuzz_json's
+strategy) exported to the word-by-word formats gives output or one error."""
 from __future__ import annotations
 
 import contextlib
@@ -15,8 +16,9 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 from addon.core import validate
 from addon.core.__main__ import main
 from addon.core.exchange.shapes import PRESTON_BLAIR, RHUBARB_SHAPES
+from tests.core import test_fuzz_json as fuzz_json
 
-EXAMPLES = int(os.environ.get("LAFAL_HYPOTHESIS_EXAMPLES", "25"))    # per format: < 20 s for all seven
+EXAMPLES = int(os.environ.get("LAFAL_HYPOTHESIS_EXAMPLES", "20"))    # per format: < 20 s for the whole file
 FUZZ = settings(max_examples=EXAMPLES, deadline=None, derandomize=True,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
                                        HealthCheck.function_scoped_fixture])
@@ -172,3 +174,16 @@ def test_any_import_file_is_valid_timings_or_one_error(tmp_path_factory, fmt_nam
     path = tmp_path_factory.mktemp("imp") / f"f{ext}"
     path.write_bytes(text.encode("utf-8", "surrogateescape"))
     _check(*_run(["import", str(path), "--json"] + ([] if detect else ["--format", fmt])))
+
+
+@pytest.mark.parametrize("fmt", ["pg2", "pgo", "audacity", "vtt"])
+@settings(FUZZ, max_examples=max(1, EXAMPLES // 2))
+@given(doc=fuzz_json.analyses())
+def test_any_timings_json_exports_or_is_one_error(tmp_path_factory, fmt, doc):
+    path = fuzz_json._write(tmp_path_factory, doc)
+    code, out, err = _run(["export", "--format", fmt, "--timings", path])
+    errors = [ln for ln in err.splitlines() if not ln.startswith("warning: ")]
+    if code == 0:
+        assert out.strip() and not errors, err
+    else:
+        assert code == 2 and len(errors) == 1 and errors[0].startswith("error: "), (code, err)

@@ -17,6 +17,8 @@ IMPORTS = ("pg2", "pgo", "rhubarb-tsv", "rhubarb-json", "rhubarb-xml", "moho", "
 def export(analysis: dict, fmt: str, fps: float = 24.0, unit: str = "words", max_chars: int = 0,
            voice: str = "Voice 1", sound_file: str = "", controls: dict | None = None, extended: str = "GHX") -> str:
     """The text of ``analysis`` in format ``fmt`` (one of EXPORTS)."""
+    if fmt in _BY_WORD:
+        analysis = with_spans(analysis)
     if fmt == "rhubarb-tsv":
         return rhubarb.write_tsv(analysis, extended)
     if fmt == "rhubarb-json":
@@ -42,6 +44,29 @@ def export(analysis: dict, fmt: str, fps: float = 24.0, unit: str = "words", max
         kw = {k: v for k, v in (controls or {}).items() if v is not None}
         return json.dumps(animate(analysis, fps=fps, **kw), ensure_ascii=False, separators=(",", ":")) + "\n"
     raise LafalInputError(f"Unknown export format {fmt!r}; choose one of {', '.join(EXPORTS)}.")
+
+
+_BY_WORD = ("pg2", "pgo", "srt", "vtt", "audacity")     # the writers that walk words and syllables
+
+
+def with_spans(analysis: dict) -> dict:
+    """A shallow copy in which every word and syllable has a start and end (from its phonemes when missing: the
+    contract leaves them optional) and words or syllables without phonemes are left out (they have no time)."""
+    words = []
+    for w in analysis.get("words") or []:
+        syls = []
+        for sy in w.get("syllables") or []:
+            phs = sy.get("phonemes") or []
+            if phs:
+                syls.append({**sy, "start": sy.get("start", phs[0]["start"]), "end": sy.get("end", phs[-1]["end"])})
+        if syls:
+            words.append({**w, "syllables": syls, "start": w.get("start", syls[0]["start"]),
+                          "end": w.get("end", syls[-1]["end"]), "text": w.get("text", "".join(
+                              sy.get("text", "") or "".join(p["symbol"] for p in sy["phonemes"]) for sy in syls))})
+    if not words:
+        raise LafalInputError("The timings have no words with phonemes (the JSON of analyze, align or import has "
+                              "them); this format is written word by word.")
+    return {**analysis, "words": words}
 
 
 def detect(path: str, text: str) -> str:
