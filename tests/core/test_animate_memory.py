@@ -149,3 +149,24 @@ def test_rounded_store_gives_np_round_also_for_values_outside_its_codes():
     y[3, 2], y[7, 0] = 7.25, -0.5          # beyond uint16 codes: the store turns into the rounded floats
     store.put(slice(50, 100), y)
     assert np.array_equal(store.rounded(), np.round(np.concatenate([x, y]), 4))
+
+
+def _random_timings(seed: int, n: int) -> dict:
+    """A flat ANALYSIS of ``n`` random phonemes: lengths 0-0.4 s (some zero), gaps up to 2.5 s (most none)."""
+    from addon.core import phonemes
+    rng = np.random.default_rng(seed)
+    symbols = sorted(s for s in phonemes.inventory() if s != phonemes.SILENCE)
+    out, t = [], 0.3
+    for _ in range(n):
+        gap = 0.0 if rng.random() < 0.8 else float(rng.choice([0.05, 0.2, 0.35, 1.0, 2.5]) * rng.random())
+        length = 0.0 if rng.random() < 0.03 else float(rng.random() * 0.4)
+        t += gap
+        out.append({"symbol": str(rng.choice(symbols)), "start": t, "end": t + length})
+        t += length
+    return {"phonemes": out, "duration": t + 0.5}
+
+
+@pytest.mark.parametrize("seed,fps", [(1, 24), (2, 60), (3, 29.97)])
+def test_chunks_are_exact_on_random_timings_with_odd_lengths_and_pauses(seed, fps):
+    bad, n = _chunk_mismatches(_random_timings(seed, 2500), fps, 1, {"min_hold": 0.1}, chunk_frames=300)
+    assert n > 10 and bad == 0
