@@ -212,3 +212,11 @@ def test_export_of_sparse_timings_is_output_or_one_error(tmp_path, case, fmt):
     _valid_output(code, out, err)
     if code == 0:
         assert out.strip()
+
+
+# ---- findings in files of other owners (NOTES.md): strict xfail until fixed there -------------------------------
+@pytest.mark.xfail(strict=True, reason="coart.controls.check_fps (S) takes any fps above 0: at 1e-300 fps every "
+                                       "key lands on frames 1-2 and animate/export exit 0")
+@pytest.mark.parametrize("cmd", [["animate", "saya", "--json"], ["export", "saya", "--format", "animation"]])
+def test_an_absurdly_low_frame_rate_is_one_error(cmd):
+    _one_error(cmd + ["--fps", "1e-300"], "frame rate")
