@@ -36,6 +36,7 @@ def _enum_value(struct, prop, ident) -> int:
 
 BEZIER = _enum_value(bpy.types.Keyframe, "interpolation", "BEZIER")
 AUTO_CLAMPED = _enum_value(bpy.types.Keyframe, "handle_left_type", "AUTO_CLAMPED")
+SMOOTHING_NONE = _enum_value(bpy.types.FCurve, "auto_smoothing", "NONE")
 
 
 def track_name(line_id: str) -> str:
@@ -210,12 +211,19 @@ def _rest_is_lowest(ad, rest) -> bool:
     return False
 
 
-def fill_fcurve(fcurves, path: str, frames, values):
-    """One F-Curve with len(frames) Bézier keys, written in bulk."""
-    fc = fcurves.new(path)
-    # the core simplified the keys against Blender's plain auto-clamped handles (coart/keys.py); the default
-    # 'CONT_ACCEL' smoothing would bend the curve between keys differently from what the core checked
-    fc.auto_smoothing = "NONE"
+def fill_fcurve(fcurves, path: str, frames, values, index: int = 0):
+    """One F-Curve with len(frames) Bézier keys, written in bulk.
+
+    The core simplified the keys against Blender's plain auto-clamped handles (coart/keys.py): the default
+    'CONT_ACCEL' smoothing would bend the curve between keys differently, so the curve gets 'NONE' — through
+    foreach_set on the collection: ``fc.auto_smoothing = ...`` queues a notifier per action that headless Blender
+    never clears, and every later removal of a datablock walks that queue (Clear All grew quadratic)."""
+    fc = fcurves.new(path, index=index)
+    ptr = fc.as_pointer()
+    smooth = np.empty(len(fcurves), dtype=np.int32)
+    fcurves.foreach_get("auto_smoothing", smooth)
+    smooth[next(i for i, f in enumerate(fcurves) if f.as_pointer() == ptr)] = SMOOTHING_NONE
+    fcurves.foreach_set("auto_smoothing", smooth)
     n = len(frames)
     kp = fc.keyframe_points
     kp.add(n)
@@ -229,6 +237,11 @@ def fill_fcurve(fcurves, path: str, frames, values):
         kp.foreach_set("handle_right_type", np.full(n, AUTO_CLAMPED, dtype=np.int32))
     fc.update()  # sorts and recomputes the auto-clamped handles
     return fc
+
+
+def fill_fcurves(fcurves, items) -> list:
+    """fill_fcurve for each of ``items`` = [(data path, array index, frames, values)]."""
+    return [fill_fcurve(fcurves, path, frames, values, index) for path, index, frames, values in items]
 
 
 # keyframe_points.add() makes Bézier keys with auto-clamped handles whatever the preferences say (ED_keyframes_add:
@@ -309,8 +322,7 @@ def _sync_rest(key, added: set[str] | None = None) -> None:
     act = _track_action(rest)
     have = {fc.data_path for fc in compat.action_fcurves(act)}
     fcurves = compat.fcurve_collection(act, _first_slot(act))
-    for path in sorted(paths - have):
-        fill_fcurve(fcurves, path, (0.0, 1.0), (0.0, 0.0))
+    fill_fcurves(fcurves, [(path, 0, (0.0, 1.0), (0.0, 0.0)) for path in sorted(paths - have)])
     if added is None:
         for fc in list(compat.action_fcurves(act)):
             if fc.data_path not in paths:
@@ -433,14 +445,11 @@ def write_line(key, line_id: str, curves: dict, blend: str = DEFAULT_BLEND,
         act, slot = compat.new_action_for(key, action_name or name)
         act[LINE_PROP] = str(line_id)
         fcurves = compat.fcurve_collection(act, slot)
-        lo, hi = float("inf"), float("-inf")
-        for key_name, (frames, values) in curves.items():
-            fill_fcurve(fcurves, data_path(key_name), frames, values)
-            lo, hi = min(lo, float(np.min(frames))), max(hi, float(np.max(frames)))
+        fill_fcurves(fcurves, [(data_path(k), 0, f, v) for k, (f, v) in curves.items()])
+        lo = min((float(np.min(f)) for f, _ in curves.values()), default=0.0)
+        hi = max((float(np.max(f)) for f, _ in curves.values()), default=0.0)
         if curves:
-            # A manual whole-frame range: the NLA strip then starts exactly where the action does (no time shift).
-            act.use_frame_range = True
-            act.frame_start, act.frame_end = math.floor(lo), max(math.ceil(hi), math.floor(lo) + 1)
+            set_whole_range(act, lo, hi)
         # above the topmost line track; the first line goes on top of the stack (over the user's existing layers)
         track = _add_track(ad, name, act, slot, "NOTHING", blend, prev=_top_line_track(ad))
     except BaseException:
@@ -459,6 +468,17 @@ def write_line(key, line_id: str, curves: dict, blend: str = DEFAULT_BLEND,
     _index_line(ad, line_id, track)
     _sync_rest(key, {data_path(k) for k in curves})
     return act
+
+
+def set_whole_range(act, lo: float, hi: float) -> None:
+    """A whole-frame range for the action, so its NLA strip starts exactly where the action does (no time shift):
+    the keys' own range when it is whole already (the usual case), else a manual one. Setting the manual range
+    queues a notifier per action that headless Blender never clears, and every later removal of any datablock
+    walks that queue: Clear All of 10,000 lines took 39 s for it."""
+    a, b = math.floor(lo), max(math.ceil(hi), math.floor(lo) + 1)
+    if (a, b) != (lo, hi):
+        act.use_frame_range = True
+        act.frame_start, act.frame_end = a, b
 
 
 def clear_line(key, line_id: str, sync: bool = True) -> bool:

@@ -83,22 +83,6 @@ def head_control(obj):
     return None
 
 
-def _fill(fcurves, path, index, frames, values):
-    fc = fcurves.new(path, index=index)
-    fc.auto_smoothing = "NONE"   # the core simplified the keys for plain auto-clamped handles (coart/keys.py)
-    n = len(frames)
-    fc.keyframe_points.add(n)
-    co = np.empty(2 * n, np.float32)
-    co[0::2], co[1::2] = frames, values
-    fc.keyframe_points.foreach_set("co", co)
-    if not keys._add_defaults_ok(fc.keyframe_points):   # Bézier, auto-clamped already (keys.fill_fcurve)
-        fc.keyframe_points.foreach_set("interpolation", np.full(n, keys.BEZIER, np.int32))
-        fc.keyframe_points.foreach_set("handle_left_type", np.full(n, keys.AUTO_CLAMPED, np.int32))
-        fc.keyframe_points.foreach_set("handle_right_type", np.full(n, keys.AUTO_CLAMPED, np.int32))
-    fc.update()
-    return fc
-
-
 INDEX_PROP = keys.LIFE_INDEX_PROP   # on the owner: {line id: track name} of every life line track (keys.py's scheme)
 
 
@@ -200,9 +184,8 @@ def _sync_rest(id_block, targets, base) -> None:
     act = rest.strips[0].action
     have = {(fc.data_path, fc.array_index) for fc in compat.action_fcurves(act)}
     fcs = compat.fcurve_collection(act, act.slots[0] if getattr(act, "slots", None) and len(act.slots) else None)
-    for (path, index), b in zip(targets, base):
-        if (path, index) not in have:
-            _fill(fcs, path, index, (0.0, 1.0), (b, b))
+    keys.fill_fcurves(fcs, [(path, index, (0.0, 1.0), (b, b)) for (path, index), b in zip(targets, base)
+                            if (path, index) not in have])
 
 
 def write_track(id_block, line_id: str, curves: dict, base: dict) -> None:
@@ -217,12 +200,10 @@ def write_track(id_block, line_id: str, curves: dict, base: dict) -> None:
     act, slot = compat.new_action_for(id_block, TRACK_PREFIX + str(line_id))
     act[LIFE_PROP_ACTION] = str(line_id)
     fcs = compat.fcurve_collection(act, slot)
-    lo, hi = float("inf"), float("-inf")
-    for (path, index), (fr, v) in curves.items():
-        _fill(fcs, path, index, fr, v)
-        lo, hi = min(lo, float(np.min(fr))), max(hi, float(np.max(fr)))
-    act.use_frame_range = True
-    act.frame_start, act.frame_end = int(np.floor(lo)), max(int(np.ceil(hi)), int(np.floor(lo)) + 1)
+    keys.fill_fcurves(fcs, [(path, index, fr, v) for (path, index), (fr, v) in curves.items()])
+    lo = min(float(np.min(fr)) for fr, _ in curves.values())
+    hi = max(float(np.max(fr)) for fr, _ in curves.values())
+    keys.set_whole_range(act, lo, hi)
     # a line "rest" is not named like the rest track, two long ids cut alike get .001: lookups by name stay right
     name = keys.unique_track_name(ad, TRACK_PREFIX + str(line_id), taken=REST_NAME)
     track = _new_track(ad, name, act, slot, "NOTHING")

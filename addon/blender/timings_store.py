@@ -137,8 +137,9 @@ def save(obj, rec: dict):
             txt = bpy.data.texts[name]
         _remember_index(_key(obj), rec["line_id"], txt)
     txt.use_fake_user = True
-    txt.clear()
-    txt.write(dumps(rec))
+    # one call, and no notifier: clear() + write() queue one per Text, which headless Blender never clears and
+    # every later removal of a datablock walks (Clear All of 10,000 lines grew quadratic)
+    txt.from_string(dumps(rec))
     return txt
 
 

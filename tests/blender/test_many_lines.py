@@ -117,6 +117,17 @@ def test_the_next_line_goes_above_the_topmost_line_track_also_when_life_tracks_l
     assert names.index("Lafal: L3") < names.index("Lafal life: L0")   # life tracks stay above the mouth lines
 
 
+def test_line_and_life_curves_are_written_without_auto_smoothing(face):
+    from addon.blender import compat
+    _write(face, "L1")
+    acts = [t.strips[0].action for t in face.data.shape_keys.animation_data.nla_tracks]
+    curves = [fc for a in acts for fc in compat.action_fcurves(a)]
+    assert len(acts) == 4 and len(curves) > 20
+    assert {fc.auto_smoothing for fc in curves} == {"NONE"}
+    assert {k.interpolation for fc in curves for k in fc.keyframe_points} == {"BEZIER"}
+    assert {k.handle_left_type for fc in curves for k in fc.keyframe_points} == {"AUTO_CLAMPED"}
+
+
 def _user_things(scene, obj, wav):
     key = obj.data.shape_keys
     act = bpy.data.actions.new("my smile")
