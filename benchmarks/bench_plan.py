@@ -52,22 +52,27 @@ def plan(mods, text):
     return coart.animate(analyze.analyze(text), fps=24, frames="none")
 
 
-def best_of(fn, rounds=5, min_time=0.2):
-    """Best per-call (cpu ms, wall ms) over ``rounds`` rounds of enough calls to take ``min_time``."""
-    fn()
-    n, t0 = 0, time.perf_counter()
-    while time.perf_counter() - t0 < min_time / 4:
+def best_of(fns, rounds=15, min_time=0.05):
+    """Best per-call (cpu ms, wall ms) of each function over ``rounds`` rounds of enough calls to take about
+    ``min_time``; the functions take turns within each round (the machine is shared: the best of many short
+    turns is the figure least disturbed by the others' load)."""
+    n = []
+    for fn in fns:
         fn()
-        n += 1
-    n = max(1, n * 4 // rounds)
-    cpu = wall = float("inf")
-    for _ in range(rounds):
-        c0, w0 = time.process_time(), time.perf_counter()
-        for _ in range(n):
+        k, t0 = 0, time.perf_counter()
+        while time.perf_counter() - t0 < min_time:
             fn()
-        cpu = min(cpu, (time.process_time() - c0) / n * 1e3)
-        wall = min(wall, (time.perf_counter() - w0) / n * 1e3)
-    return cpu, wall
+            k += 1
+        n.append(max(1, k))
+    cpu, wall = [float("inf")] * len(fns), [float("inf")] * len(fns)
+    for _ in range(rounds):
+        for j, fn in enumerate(fns):
+            c0, w0 = time.process_time(), time.perf_counter()
+            for _ in range(n[j]):
+                fn()
+            cpu[j] = min(cpu[j], (time.process_time() - c0) / n[j] * 1e3)
+            wall[j] = min(wall[j], (time.perf_counter() - w0) / n[j] * 1e3)
+    return list(zip(cpu, wall))
 
 
 def short_lines(count: int) -> list[str]:
@@ -91,11 +96,18 @@ def short_lines(count: int) -> list[str]:
     return list(seen)[:count]
 
 
-def throughput(mods, lines):
-    c0, w0 = time.process_time(), time.perf_counter()
-    for text in lines:
-        plan(mods, text)
-    return len(lines) / (time.process_time() - c0), len(lines) / (time.perf_counter() - w0)
+def throughput(variants, lines, chunk=50):
+    """Lines per second (cpu, wall) of each variant over ``lines``, the variants taking turns a chunk of lines at
+    a time (so a change in the machine's load hits them alike)."""
+    cpu, wall = [0.0] * len(variants), [0.0] * len(variants)
+    for a in range(0, len(lines), chunk):
+        for k, mods in enumerate(variants):
+            c0, w0 = time.process_time(), time.perf_counter()
+            for text in lines[a:a + chunk]:
+                plan(mods, text)
+            cpu[k] += time.process_time() - c0
+            wall[k] += time.perf_counter() - w0
+    return [(len(lines) / c, len(lines) / w) for c, w in zip(cpu, wall)]
 
 
 def main(argv=None) -> int:
@@ -120,23 +132,23 @@ def main(argv=None) -> int:
                     print(f"OUTPUT DIFFERS from {args.base} for {text!r}")
                     return 1
             print(f"output identical to {args.base} on {len(cases) + len(lines[::50])} lines")
-        print("per line, analyze + animate(fps=24, frames='none'); best of 5, ms  (cpu / wall)")
+        print("per line, analyze + animate(fps=24, frames='none'), ms (cpu / wall): best of 15 turns, taking turns with the baseline")
         for name, text in cases:
-            a_cur = best_of(lambda: cur_analyze.analyze(text))
-            p_cur = best_of(lambda: plan(cur, text))
-            row = f"  {name:26s} now  {p_cur[0]:7.2f} / {p_cur[1]:7.2f}  (analyze {a_cur[0]:.2f})"
+            mods = [cur] if base is None else [cur, base]
+            an = best_of([lambda m=m: m[0].analyze(text) for m in mods])
+            pl = best_of([lambda m=m: plan(m, text) for m in mods])
+            row = f"  {name:26s} now  {pl[0][0]:7.2f} / {pl[0][1]:7.2f}  (analyze {an[0][0]:.2f})"
             if base is not None:
-                a_b = best_of(lambda: base[0].analyze(text))
-                p_b = best_of(lambda: plan(base, text))
-                row += (f"   base {p_b[0]:7.2f} / {p_b[1]:7.2f}  (analyze {a_b[0]:.2f})"
-                        f"   speed-up x{p_b[0] / p_cur[0]:.2f} cpu, x{p_b[1] / p_cur[1]:.2f} wall")
+                row += (f"   base {pl[1][0]:7.2f} / {pl[1][1]:7.2f}  (analyze {an[1][0]:.2f})"
+                        f"   speed-up x{pl[1][0] / pl[0][0]:.2f} cpu, x{pl[1][1] / pl[0][1]:.2f} wall")
             print(row)
         print(f"{len(lines)} distinct lines of 1-8 words, lines per second (cpu / wall)")
-        ls_cur = throughput(cur, lines)
+        res = throughput([cur] if base is None else [cur, base], lines)
+        ls_cur = res[0]
         row = f"  now  {ls_cur[0]:7.1f} / {ls_cur[1]:7.1f}"
         if base is not None:
-            ls_b = throughput(base, lines)
-            row += f"   base {ls_b[0]:7.1f} / {ls_b[1]:7.1f}   ratio x{ls_cur[0] / ls_b[0]:.2f} cpu"
+            ls_b = res[1]
+            row += f"   base {ls_b[0]:7.1f} / {ls_b[1]:7.1f}   ratio x{ls_cur[0] / ls_b[0]:.2f} cpu, x{ls_cur[1] / ls_b[1]:.2f} wall"
         print(row)
         if base is not None:
             sys.path.remove(tmp)
