@@ -56,7 +56,12 @@ def modal(op, context, event):
         return op._finish(context, job)
     if event.type != "TIMER":
         return {"PASS_THROUGH"}
-    if job.step():
+    try:
+        over = job.step()
+    except BaseException:   # Ctrl-C: the job took the run back; the timer and progress go before it goes on
+        _end(op, context)
+        raise
+    if over:
         _end(op, context)
         return op._finish(context, job)
     context.window_manager.progress_update(job.pos)

@@ -332,6 +332,16 @@ def test_an_error_part_way_through_a_modal_run_brings_back_the_earlier_versions(
     assert snapshot(long_face) == before
 
 
+def test_ctrl_c_in_a_modal_run_takes_it_back_and_ends_the_timer(long_face, monkeypatch):
+    before = snapshot(long_face)
+    _script(_long(NEW))
+    _on_third(monkeypatch, timings_store, "remember", KeyboardInterrupt())
+    with pytest.raises(KeyboardInterrupt):
+        _modal(["TIMER"] * 5, "KEEP")
+    assert not modal_gen._jobs
+    assert snapshot(long_face) == before
+
+
 def test_esc_keeping_the_lines_done_leaves_each_line_new_or_as_it_was(long_face):
     key = long_face.data.shape_keys
     old_text = {lid: timings_store.load(long_face, lid)["text"] for lid in keys.line_ids(key)}
