@@ -442,3 +442,34 @@ def test_the_overlap_warning_has_its_indonesian_translation():
             assert i18n.tr(msg) != msg, mode
     finally:
         i18n.set_locale_override(None)
+
+
+def test_a_bone_rig_run_failing_part_way_keeps_the_rigs_earlier_lines(ui_registered, monkeypatch):
+    from test_bone_rig import CHANNEL_POSES, make_rig, record
+    from addon.blender import targets, transaction
+    obj = make_rig()
+    for source, moves in CHANNEL_POSES.items():
+        record(obj, source, moves)
+    rows = line.mapped_rows(obj, targets.rows_for(obj))
+    scene = bpy.context.scene
+
+    def run(texts):
+        reqs = [line.LineRequest(f"r{i}", t, start_frame=None, guide_voice=False) for i, t in enumerate(texts)]
+        planned = [(obj, rows, p, c) for p, c in line.plan_lines(reqs, 24.0, obj, rows, 1)]
+        return transaction.write_lines(scene, planned)
+
+    def state():
+        out = []
+        for f in (1, 15, 30, 60, 90):
+            scene.frame_set(f)
+            out.append(tuple(round(v, 4) for pb in obj.pose.bones for v in (*pb.matrix.to_translation(),
+                                                                             *pb.matrix.to_euler())))
+        return out, _tracks(obj), sorted(a.name for a in bpy.data.actions), \
+            sorted((k, round(float(obj[k]), 4)) for k in obj.keys() if isinstance(obj[k], float))
+
+    run(OLD[:3])
+    before = state()
+    _on_third(monkeypatch, timings_store, "remember")
+    with pytest.raises(RuntimeError):
+        run(NEW[:3])
+    assert state() == before
