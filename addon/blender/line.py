@@ -93,6 +93,14 @@ def make_editable(obj) -> str | None:
            "can be animated and saved in this file."
 
 
+def undo_editable(obj, mesh) -> None:
+    """Take back make_editable: ``obj`` shows the linked ``mesh`` again and the override (with its Key) goes."""
+    made = obj.data
+    if made is not None and made != mesh:
+        made.user_remap(mesh)
+        bpy.data.meshes.remove(made)
+
+
 def mapped_rows(obj, rows) -> list[tuple[str, str, float]]:
     """Rows whose key exists on the mesh; error when none remain."""
     names = set(targets.mapped_names(obj) if targets.is_other(obj) else obj.data.shape_keys.key_blocks.keys())
@@ -269,10 +277,22 @@ def write(scene, obj, p: Plan, rows, curves: dict | None = None, run=None) -> di
     """Write a planned line: keys, sound strip, markers, frame range. Returns a summary.
 
     ``run``: the ``transaction.Run`` of a run of lines (generate, the batch): its ``begin`` parked the line's
-    earlier version, so a failure of any later line can bring the whole scene back (``write_lines``). Without
-    one, the line replaces its earlier version at once (only its keys are all or nothing)."""
-    # a linked mesh under an override: override it first (nothing written yet); a run did so in begin()
-    note = run.before_write(obj, p) if run is not None else make_editable(obj)
+    earlier version (and made a linked mesh editable), so a failure of any later line can bring the whole scene
+    back (``transaction.write_lines``). Without one, the line replaces its earlier version at once (only its keys
+    are all or nothing) and a mesh override made for it goes again if the write fails."""
+    if run is not None:
+        return _write(scene, obj, p, rows, curves, run.before_write(obj, p))
+    mesh = obj.data
+    note = make_editable(obj)   # a linked mesh under an override: override it first (nothing written yet)
+    try:
+        return _write(scene, obj, p, rows, curves, note)
+    except BaseException:
+        if note:
+            undo_editable(obj, mesh)
+        raise
+
+
+def _write(scene, obj, p: Plan, rows, curves, note) -> dict:
     if note:
         p.info.append(note)
     key = targets.owner(obj)    # the mesh's Key; the object itself for rigs and 2D mouths (D2)

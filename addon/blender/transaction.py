@@ -321,12 +321,9 @@ class Run:
 
     def _restore_mesh(self) -> None:
         """A mesh override made by make_editable goes; the object shows the linked mesh again."""
+        from . import line
         for name, (mesh, _) in self.meshes.items():
-            obj = self.objs[name]
-            made = obj.data
-            if made is not None and made != mesh:
-                made.user_remap(mesh)
-                bpy.data.meshes.remove(made)
+            line.undo_editable(self.objs[name], mesh)
         self.meshes.clear()
 
     # --- helpers ------------------------------------------------------------------------------------------------

@@ -204,6 +204,32 @@ def test_a_start_frame_overflow_on_line_3_is_refused_before_any_write(face, monk
     assert snapshot(face) == before
 
 
+def _override_with_linked_mesh(tmp_path):
+    make_test_face("LinkedFace")
+    lib = tmp_path / "lib.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(lib))
+    bpy.ops.wm.read_homefile(use_empty=True)
+    with bpy.data.libraries.load(str(lib), link=True) as (_, dst):
+        dst.objects = ["LinkedFace"]
+    bpy.context.scene.collection.objects.link(dst.objects[0])
+    obj = dst.objects[0].override_create(remap_local_usages=True)
+    assert obj.data.library is not None
+    return obj
+
+
+def test_a_lone_write_that_fails_takes_its_mesh_override_back(ui_registered, tmp_path, monkeypatch):
+    from addon.blender import mapping
+    obj = _override_with_linked_mesh(tmp_path)
+    meshes = sorted((m.name, m.library is not None) for m in bpy.data.meshes)
+    rows = line.mapped_rows(obj, mapping.automap(obj.data.shape_keys.key_blocks.keys()))
+    p = line.plan(line.LineRequest("u", "apa kabar"), 24.0)
+    monkeypatch.setattr(timings_store, "remember", lambda *a, **k: (_ for _ in ()).throw(RuntimeError("no")))
+    with pytest.raises(RuntimeError):
+        line.write(bpy.context.scene, obj, p, rows)
+    assert obj.data.library is not None
+    assert sorted((m.name, m.library is not None) for m in bpy.data.meshes) == meshes
+
+
 def test_make_editable_is_undone_when_a_later_step_fails(ui_registered, tmp_path, monkeypatch):
     make_test_face("LinkedFace")
     lib = tmp_path / "lib.blend"
