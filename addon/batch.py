@@ -263,6 +263,15 @@ def _plan_write_save(args, scene, obj, rows, shots, engine, resolution, audio_di
         planned = _plan(args, reqs, shots, fps, obj, rows)
         # one transaction: a shot failing while it is written (or Ctrl-C) takes back every shot (transaction.py)
         results = transaction.write_lines(scene, planned, run)
+    except (LafalError, BadInput):
+        run.rollback()
+        raise
+    except Exception as exc:   # Blender refused a write, the disk is full: which shot, and nothing is saved
+        run.rollback()
+        if run.failed_line is None:
+            raise
+        raise BadInput(f"Shot {run.failed_line} could not be written ({_last_line(exc)}); nothing was saved.") \
+            from None
     except BaseException:
         run.rollback()
         raise

@@ -104,6 +104,7 @@ class Run:
         self.had_ad: list[tuple] = []              # (datablock, had animation data)
         self.open = False
         self.parked_all = False
+        self.failed_line = None                    # write_lines: the line it was writing when it failed
 
     # --- begin: park the earlier versions -----------------------------------------------------------------------
     def begin(self, pairs) -> None:
@@ -405,7 +406,11 @@ def write_lines(scene, planned, run: Run | None = None) -> list[dict]:
     run = run if run is not None else Run(scene)
     try:
         run.begin([(o, p.request.line_id) for o, _, p, _ in planned])
-        out = [line.write(scene, o, p, r, c, run=run) for o, r, p, c in planned]
+        out = []
+        for o, r, p, c in planned:
+            run.failed_line = p.request.line_id   # the line being written when something fails
+            out.append(line.write(scene, o, p, r, c, run=run))
+        run.failed_line = None
     except BaseException:
         run.rollback()
         raise

@@ -29,6 +29,7 @@ class GenerateJob:
         self.error: str | None = None
         self.run = transaction.Run(scene, [req for req, _, _ in items])
         self._begun = False
+        self.current = None                # the line being written
 
     @property
     def total(self) -> int:
@@ -48,13 +49,16 @@ class GenerateJob:
                 self._begun = True
                 self.run.begin([(obj, req.line_id) for req, obj, _ in self.items])
             for obj, rows, p, curves in planned:
+                self.current = p.request.line_id
                 self.results.append(line.write(self.scene, obj, p, rows, curves, run=self.run))
                 self.written.append((obj, p.request.line_id))
                 self.next_start = int(cast.line_end(p, curves, self.fps) + line.GAP_S * self.fps + 0.999999)
+            self.current = None
         except LafalError as exc:
             self.error = str(exc)
         except Exception as exc:   # a refused write, a full disk, a removed datablock: one sentence
-            self.error = f"Lafal could not write the lines ({why(exc)}); nothing was kept."
+            self.error = f"Lafal could not write line {self.current} ({why(exc)}); nothing was kept." \
+                if self.current is not None else f"Lafal could not write the lines ({why(exc)}); nothing was kept."
         except BaseException:      # Ctrl-C: the scene as before, then on up
             self.cancel(keep=False)
             raise

@@ -150,7 +150,7 @@ def test_a_line_failing_part_way_leaves_every_earlier_version_in_place(face, mon
     _script(NEW)
     FAILURES[failure](monkeypatch)
     msg = _error()
-    assert "nothing" in msg.lower() or "disk" in msg or "space" in msg
+    assert "line L.3" in msg and "nothing was kept" in msg, msg       # which line, and that nothing changed
     assert snapshot(face) == before
 
 
@@ -418,8 +418,9 @@ def test_a_batch_failing_on_shot_3_exits_with_one_line_and_saves_nothing(shots, 
         _on_third(monkeypatch, sound, "add_line", KeyboardInterrupt())
     else:
         FAILURES[failure](monkeypatch)
-    _batch_fails(capsys, ["--shots", str(tsv), "--blend", str(blend), "--out", str(out), "--guide-voice"],
-                 130 if failure == "ctrl-c" else 2)
+    msg = _batch_fails(capsys, ["--shots", str(tsv), "--blend", str(blend), "--out", str(out), "--guide-voice"],
+                       130 if failure == "ctrl-c" else 2)
+    assert failure == "ctrl-c" or ("s3" in msg and "nothing was saved" in msg), msg
     assert not out.exists()
     assert not [f for f in os.listdir(tmp_path / "out" / "lafal_audio")] if (tmp_path / "out" /
                                                                               "lafal_audio").exists() else True
