@@ -80,6 +80,7 @@ def _lafal_tracks(ad):
 NAME_BYTES = 63   # Blender keeps at most 63 bytes of a name, cut at a character boundary
 INDEX_PROP = "lafal_tracks"
 TOP_PROP = "lafal_top_track"
+TOP_AT_PROP = "lafal_top_track_at"
 LIFE_INDEX_PROP = "lafal_life_tracks"   # life.py's index of life tracks, same scheme (dropped by forget_index too)
 
 
@@ -112,7 +113,7 @@ def unique_track_name(ad, name: str, taken: str | None = None) -> str:
 def forget_index(owner) -> None:
     """Drop the owner's track indexes, mouth and life (rebuilt in one pass on the next lookup): call after adding,
     renaming back or retagging Lafal line or life tracks other than through keys.py / life.py."""
-    for prop in (INDEX_PROP, TOP_PROP, LIFE_INDEX_PROP):
+    for prop in (INDEX_PROP, TOP_PROP, TOP_AT_PROP, LIFE_INDEX_PROP):
         if owner is not None and owner.get(prop) is not None:
             try:
                 del owner[prop]
@@ -164,11 +165,13 @@ def _tracks_of(ad, line_id) -> list:
     return _rebuild_index(ad).get(lid, [])   # renamed, removed or retagged behind our back
 
 
-def _index_line(ad, line_id, track) -> None:
+def _index_line(ad, line_id, track, at=None) -> None:
+    """Record the line's new track, which is now the topmost line track (at index ``at`` when known)."""
     ix = _index(ad)
     if ix is not None:
         ix[slot(line_id)] = track.name
     _owner_set(ad.id_data, TOP_PROP, track.name)
+    _owner_set(ad.id_data, TOP_AT_PROP, at if at is not None else ad.nla_tracks.find(track.name))
 
 
 def _unindex(ad, line_ids) -> None:
@@ -187,18 +190,32 @@ def _find_rest(ad):
 
 
 def _top_line_track(ad, skip=()):
+    return _top_at(ad, skip)[0]
+
+
+def _top_at(ad, skip=()) -> tuple:
+    """(topmost line track, its index or None). The record holds its name and index: ``tracks[i]`` only follows
+    links (no name compares over every track, as get() does), the name checks it."""
     if ad is None:
-        return None
-    name = ad.id_data.get(TOP_PROP)
+        return None, None
+    owner, tracks = ad.id_data, ad.nla_tracks
+    name, at = owner.get(TOP_PROP), owner.get(TOP_AT_PROP)
     if isinstance(name, str):
-        t = ad.nla_tracks.get(name)
+        if isinstance(at, int) and at >= 0:
+            try:
+                t = tracks[at]
+            except IndexError:
+                t = None
+            if t is not None and t.name == name and _line_of(t) and t not in skip:
+                return t, at
+        t = tracks.get(name)
         if t is not None and _line_of(t) and t not in skip:
-            return t
+            return t, None
     top = None   # not recorded or stale: one pass from the bottom (indexing from the top is linear per step)
-    for t in ad.nla_tracks:
+    for t in tracks:
         if _line_of(t) and t not in skip:
             top = t
-    return top
+    return top, None
 
 
 def _rest_is_lowest(ad, rest) -> bool:
@@ -363,7 +380,8 @@ def _add_track(ad, name, action, slot, extrapolation, blend="REPLACE", prev=None
     track = ad.nla_tracks.new(prev=prev)
     track.name = name
     strip = track.strips.new(name, int(round(action.frame_range[0])), action)
-    compat.assign_strip_slot(strip, slot)
+    if getattr(strip, "action_slot", None) != slot:   # strips.new picks the action's slot; assigning walks all strips
+        compat.assign_strip_slot(strip, slot)
     strip.extrapolation = extrapolation
     strip.blend_type = blend
     return track
@@ -451,7 +469,8 @@ def write_line(key, line_id: str, curves: dict, blend: str = DEFAULT_BLEND,
         if curves:
             set_whole_range(act, lo, hi)
         # above the topmost line track; the first line goes on top of the stack (over the user's existing layers)
-        track = _add_track(ad, name, act, slot, "NOTHING", blend, prev=_top_line_track(ad))
+        top, top_at = _top_at(ad)
+        track = _add_track(ad, name, act, slot, "NOTHING", blend, prev=top)
     except BaseException:
         if track is not None:
             ad.nla_tracks.remove(track)
@@ -465,8 +484,9 @@ def write_line(key, line_id: str, curves: dict, blend: str = DEFAULT_BLEND,
         raise
     for t in old:
         _remove_track(ad, t)
-    _index_line(ad, line_id, track)
     _sync_rest(key, {data_path(k) for k in curves})
+    # the new track's index follows from the old top's when nothing below it moved (the usual new line)
+    _index_line(ad, line_id, track, top_at + 1 if top_at is not None and not old and had_rest else None)
     return act
 
 

@@ -167,7 +167,8 @@ def _new_track(ad, name, act, slot, extrapolation):
     track = ad.nla_tracks.new()
     track.name = name
     strip = track.strips.new(name, int(round(act.frame_range[0])), act)
-    compat.assign_strip_slot(strip, slot)
+    if getattr(strip, "action_slot", None) != slot:   # strips.new picks the action's slot (keys._add_track)
+        compat.assign_strip_slot(strip, slot)
     strip.extrapolation = extrapolation
     strip.blend_type = "REPLACE"
     return track

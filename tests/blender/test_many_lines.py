@@ -115,6 +115,12 @@ def test_the_next_line_goes_above_the_topmost_line_track_also_when_life_tracks_l
     lines = [n for n in names if n.startswith("Lafal: L")]
     assert lines == [f"Lafal: L{i}" for i in range(4)]
     assert names.index("Lafal: L3") < names.index("Lafal life: L0")   # life tracks stay above the mouth lines
+    line.clear(bpy.context.scene, face, "L0")                          # the tracks below the top move down
+    _write(face, "L4", start=400)
+    _write(face, "L2", start=121)                                      # regenerated: goes on top too
+    names = [t.name for t in face.data.shape_keys.animation_data.nla_tracks]
+    assert [n for n in names if n.startswith("Lafal: L")] == ["Lafal: L1", "Lafal: L3", "Lafal: L4", "Lafal: L2"]
+    assert names.index("Lafal: L2") < names.index("Lafal life: L1")
 
 
 def test_line_and_life_curves_are_written_without_auto_smoothing(face):
