@@ -58,3 +58,27 @@ def test_the_few_sample_rounds_in_python_keep_the_same_keys(monkeypatch):
         want = keys.simplify_all(y, mand, tol)
         monkeypatch.setattr(keys, "FEW", 10 ** 9)
         assert (keys.simplify_all(y, mand, tol) == want).all(), trial
+
+
+def test_a_single_channel_with_values_outside_the_table_keeps_the_same_keys_on_either_path(monkeypatch):
+    # life's head channels are single channels that go below 0: the short path must give rounded_floats' floats
+    rng = np.random.default_rng(5)
+    for trial in range(40):
+        n = int(rng.integers(3, 700))
+        y = np.cumsum(rng.normal(0, 0.05, n)) * rng.choice([1.0, -1.0, 3.0])
+        mand = rng.random(n) < 0.05
+        args = (np.arange(n) + 1, y[:, None], mand[:, None], 0.01)
+        monkeypatch.setattr(keys, "SMALL", 0)
+        monkeypatch.setattr(keys, "SMALL_ONE", 0)
+        numpy_path = keys.all_channel_keys(*args)
+        monkeypatch.setattr(keys, "SMALL_ONE", 10 ** 9)
+        assert repr(keys.all_channel_keys(*args)) == repr(numpy_path), trial   # repr: -0.0 is not 0.0
+
+
+def test_the_error_pass_in_blocks_keeps_the_same_keys(monkeypatch):
+    rng = np.random.default_rng(9)
+    y = np.stack([_random_channel(rng, k % 4, 400) for k in range(6)])
+    mand = rng.random(y.shape) < 0.05
+    want = keys.simplify_all(y, mand, 0.005)
+    monkeypatch.setattr(keys, "EBLOCK", 37)
+    assert (keys.simplify_all(y, mand, 0.005) == want).all()

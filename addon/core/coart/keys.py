@@ -32,8 +32,10 @@ EXACT = 0.5 * 10 ** -DECIMALS
 BLOCK = 1 << 16  # samples per batch of channels (a long clip goes channel by channel)
 HANDLE = 2.5614  # Blender: an auto handle reaches 1/2.5614 of its interval in x (BKE_nurb_handle_calc)
 RATIO = 5.0      # ... but no longer than 5 x the handle on the other side
+EBLOCK = 1 << 15 # samples per block of the error evaluation (bounds the temporaries of a long clip)
 FEW = 24         # samples per round up to which the error is computed in Python floats
 SMALL = 400      # samples (frames x channels) up to which plain Python floats beat numpy (benchmarks/bench_plan.py)
+SMALL_ONE = 800  # ... and frames of a single channel (numpy's cost per call is then shared by one channel only)
 
 from .smallkeys import sample_errors, simplify_channel  # noqa: E402  (it reads the constants above)
 
@@ -171,6 +173,14 @@ class _Curves:
         return kx, ky, _tangents(kx, ky, self.first[idx], self.last[idx])
 
     def errors(self, keyed, t, sub, g):
+        """errors_at in blocks of EBLOCK samples (elementwise, so the same floats): a long clip's first round
+        evaluates every sample, and its ~25 temporaries per sample would otherwise all be clip-sized."""
+        if len(sub) <= EBLOCK:
+            return self.errors_at(keyed, t, sub, g)
+        parts = [self.errors_at(keyed, t, sub[a:a + EBLOCK], g[a:a + EBLOCK]) for a in range(0, len(sub), EBLOCK)]
+        return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
+
+    def errors_at(self, keyed, t, sub, g):
         """Error of the key curves at samples ``sub`` (in intervals t[g]): the linear error, and where that is
         within tolerance also the Bézier error (a sample already off on the line needs a key anyway); and the
         tolerance there. ``keyed``: tangents(idx).
@@ -302,10 +312,8 @@ def all_channel_keys(frames: np.ndarray, values: np.ndarray, mandatory: np.ndarr
         return [[] for _ in range(c)]
     fr_obj = np.asarray(frames, float).tolist()   # one float object per frame, shared by every channel's keys
     top = 2 * 10 ** DECIMALS                      # values lie in [0, intensity <= 2]
-    if n * c <= SMALL:
-        out = _small_channel_keys(fr_obj, values, mand, tolerance, top)
-        if out is not None:
-            return out
+    if n * c <= SMALL or (c == 1 and n <= SMALL_ONE):
+        return _small_channel_keys(fr_obj, values, mand, tolerance, top)
     out: list = [None] * c
     per = max(1, BLOCK // n)    # channels simplified together: few numpy calls, arrays that stay in cache
     for a in range(0, c, per):
@@ -334,23 +342,25 @@ def all_channel_keys(frames: np.ndarray, values: np.ndarray, mandatory: np.ndarr
 
 
 
-def _small_channel_keys(fr_obj: list, values: np.ndarray, mand: np.ndarray, tolerance: float, top: int):
+def _small_channel_keys(fr_obj: list, values: np.ndarray, mand: np.ndarray, tolerance: float, top: int) -> list:
     """all_channel_keys for a short clip through smallkeys.simplify_channel (the same keys, a few numpy calls in
-    all); None when some value lies outside the shared-float table (the general path handles that)."""
+    all; a channel with a kept value outside the shared-float table gets rounded_floats' plain floats)."""
     n = len(fr_obj)
     y = np.round(np.asarray(values, float).T, DECIMALS)
-    codes = np.rint(y * 10.0 ** DECIMALS).astype(np.int64)
-    if codes.min() < 0 or codes.max() > top:
-        return None
+    codes = np.rint(y * 10.0 ** DECIMALS).astype(np.int64).tolist()
     table = float_table(DECIMALS, top)
     out = []
-    for row, code, mk in zip(y.tolist(), codes.tolist(), mand.T.tolist()):
+    for j, (row, code, mk) in enumerate(zip(y.tolist(), codes, mand.T.tolist())):
         first = row[0]
         if all(v == first for v in row):
             idx = [0, n - 1] if n > 1 else [0]      # flat channel: its two end keys (one for a 1-frame clip)
         elif n < 3:
-            idx = range(n)
+            idx = list(range(n))
         else:
             idx = simplify_channel(row, mk, tolerance)
-        out.append([[fr_obj[i], table[code[i]]] for i in idx])
+        kept = [code[i] for i in idx]
+        if min(kept) < 0 or max(kept) > top:
+            out.append(list(map(list, zip(map(fr_obj.__getitem__, idx), rounded_floats(y[j][idx], DECIMALS, top)))))
+        else:
+            out.append([[fr_obj[i], table[k]] for i, k in zip(idx, kept)])
     return out

@@ -49,7 +49,8 @@ def _goals(symbols, vid, frame, owner, sounds: contacts.SoundSpans, target_of) -
     where = {u: k for k, u in enumerate(names)}
     code = np.array([where[u] for u in units], dtype=np.int64)[owner]
     i_of = vid[owner]
-    for k in np.flatnonzero(np.isin(code, [where[d] for d in contacts.DIPHTHONGS if d in where])).tolist():
+    dip = [where[d] for d in contacts.DIPHTHONGS if d in where]
+    for k in np.flatnonzero(np.isin(code, dip)).tolist() if dip else ():   # (most lines have no diphthong)
         i = int(i_of[k])
         code[k] = where[contacts.vowel_target(symbols[i], frame[k], sounds.start[i], sounds.end[i])]
     return np.stack([target_of(u) for u in names])[code]
