@@ -33,6 +33,11 @@ animate() then writes the ANIMATION JSON: "version" (VERSION), fps, start_frame,
 (step 1). report.report() measures an ANIMATION dict the way a viewer sees it, counting the designed short
 contacts from the same contacts.py frames as step 4. Tuned constants and tolerances: tuning.py; the controls:
 controls.py from data/controls.tsv; viseme classes: phonemes.Viseme from data/visemes.tsv.
+
+animation_parts() gives the same document for a writer that encodes it a piece at a time (the CLI's
+`animate --json`, issue 9.12): steps 3-4 run on chunks of frames (_Chunks: each chunk's kept frames are bit for
+bit those of the whole clip), their results are kept rounded as step 5 and the frame weights read them (uint16),
+and the keys are made a channel at a time while they are written; memory stays linear and a fraction of animate's.
 """
 from __future__ import annotations
 
@@ -343,18 +348,43 @@ def animation_parts(analysis: dict, fps: float = 24.0, start_frame: int = 1, fra
         plan = segments.plan(timed, total=total, controls=c, fps=fps, long_pauses=long_pauses)
         ctx = FrameContext.covering(plan.end_time, fps, start_frame)
         store, mandatory, w_store = _rounded_passes(timed, plan, ctx, c, frames == "weights", chunk_frames)
-    dip, gaps, merged_i = plan.diphones, plan.gaps, plan.merged
-    del plan                                # the segments (the largest part of the plan) go
     fr = functools.partial(_frame_of, start_frame=start_frame, fps=fps)
-    phon = ({"symbol": p.symbol, "viseme": int(p.viseme), "start_frame": fr(p.start), "end_frame": fr(p.end)}
-            for p in timed)
-    diphones = ({"from": d.first, "to": d.second, "start_frame": fr(d.start), "end_frame": fr(d.end)} for d in dip)
-    merged = [timed[i].symbol + f"@{fr(timed[i].start)}" for i in merged_i]
-    pauses = [{"start_frame": fr(g.start), "end_frame": fr(g.end), "rest": g.rests} for g in gaps]
+    merged = [timed[i].symbol + f"@{fr(timed[i].start)}" for i in plan.merged]
+    pauses = [{"start_frame": fr(g.start), "end_frame": fr(g.end), "rest": g.rests} for g in plan.gaps]
+    # the phonemes and diphones as a few arrays: their objects (and the plan's segments) go before the keys
+    phon = _Rows(fr, ("symbol", "viseme", "start_frame", "end_frame"),
+                 [(p.symbol, int(p.viseme), p.start, p.end) for p in timed])
+    del timed
+    diphones = _Rows(fr, ("from", "to", "start_frame", "end_frame"),
+                     [(d.first, d.second, d.start, d.end) for d in plan.diphones])
+    del plan
     return [("version", VERSION), ("fps", _num(fps)), ("start_frame", start_frame),
-            ("channels", _channel_pairs(ctx.frames, store, mandatory, c.tolerance)), ("phonemes", phon),
+            ("channels", _channel_pairs(ctx.frames, store, mandatory, c.tolerance)), ("phonemes", iter(phon)),
             ("frames", _weight_items(ctx.frames, w_store) if w_store is not None else []),
-            ("diphones", diphones), ("controls", c.as_dict()), ("merged", merged), ("pauses", pauses)]
+            ("diphones", iter(diphones)), ("controls", c.as_dict()), ("merged", merged), ("pauses", pauses)]
+
+
+class _Rows:
+    """Items {name: value} of rows (text, int-or-text, sound time, sound time) kept as arrays (the texts coded
+    into a small table); the times come out as frames (``fr``), exactly as from the original objects."""
+
+    def __init__(self, fr, names, rows):
+        self.fr, self.names = fr, names
+        self.tables, self.cols = [], []
+        for k, col in enumerate(zip(*rows) if rows else [()] * 4):
+            if k < 2:
+                table = list(dict.fromkeys(col))
+                where = {v: i for i, v in enumerate(table)}
+                self.tables.append(table)
+                self.cols.append(np.array([where[v] for v in col], dtype=np.int32))
+            else:
+                self.cols.append(np.array(col, dtype=float))
+
+    def __iter__(self):
+        (t0, t1), fr, (n0, n1, n2, n3) = self.tables, self.fr, self.names
+        for a in range(0, len(self.cols[0]), FRAME_BLOCK):
+            a0, a1, s, e = (col[a:a + FRAME_BLOCK].tolist() for col in self.cols)
+            yield from ({n0: t0[i], n1: t1[j], n2: fr(x), n3: fr(y)} for i, j, x, y in zip(a0, a1, s, e))
 
 
 def _frame_of(t: float, *, start_frame: int, fps: float) -> float:
