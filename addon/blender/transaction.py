@@ -10,7 +10,13 @@ mode, the records and a mesh that ``line.make_editable`` overrode. ``commit(done
 (Esc that keeps the lines so far) and puts the others' earlier versions back.
 
 Every step is one pass over each collection a run touches (the owner's NLA tracks, the sequencer's strips, the
-captions scene's strips, the markers), never a pass per line: a run of 10,000 lines stays linear.
+captions scene's strips, the markers), never a pass per line. (Blender's own cost of a new NLA strip grows with
+the strips already on the owner, and while a run writes, the parked versions are there too: regenerating 4,000
+lines as one run took 67 s of CPU against 243 s line by line, benchmarks/bench_transactions.py.)
+
+Parked versions are muted and named "Lafal parked: …"; they exist only while a run is open. A modal run (a long
+script from the UI) is open across timer steps: a file saved in between keeps them (harmless: muted, under ids
+no line has).
 """
 from __future__ import annotations
 
