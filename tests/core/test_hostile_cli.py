@@ -214,6 +214,21 @@ def test_export_of_sparse_timings_is_output_or_one_error(tmp_path, case, fmt):
         assert out.strip()
 
 
+# ---- analyze --names FILE|LIST: a path that is not a readable file ----------------------------------------------
+@pytest.mark.parametrize("spec", ["folder", "/dev/null", "missing"])
+def test_names_given_as_a_path_that_is_not_a_file_is_one_error(tmp_path, spec):
+    path = {"folder": str(tmp_path), "/dev/null": "/dev/null", "missing": str(tmp_path / "names.txt")}[spec]
+    _one_error(["analyze", "saya", "--names", path], path)
+
+
+def test_names_as_a_list_and_as_a_file_still_work(tmp_path):
+    f = tmp_path / "names.txt"
+    f.write_text("# cast\nEddy\n", encoding="utf-8")
+    for spec in ("Eddy,Helena", str(f)):
+        code, out, err = _run(["analyze", "Eddy makan", "--names", spec, "--json"])
+        assert code == 0, err
+
+
 # ---- findings in files of other owners (NOTES.md): strict xfail until fixed there -------------------------------
 @pytest.mark.xfail(strict=True, reason="coart.controls.check_fps (S) takes any fps above 0: at 1e-300 fps every "
                                        "key lands on frames 1-2 and animate/export exit 0")

@@ -26,6 +26,12 @@ def read_names(spec: str | None) -> list[str]:
     """The ``--names`` value: a file (one name per line, # comments) or a comma-separated list."""
     if not spec:
         return []
+    if os.path.exists(spec) and not os.path.isfile(spec) or os.sep in spec and not os.path.exists(spec):
+        # a path the user meant as a file (a folder, a device, a typo): not a list of one odd name
+        what = "is a folder" if os.path.isdir(spec) else "is not a regular file" if os.path.exists(spec) \
+            else "does not exist"
+        raise LafalInputError(f"The names file {spec} {what}; give a file with one name per line, or names "
+                              "separated by commas.")
     if os.path.isfile(spec):
         try:
             with open(spec, encoding="utf-8-sig") as fh:
