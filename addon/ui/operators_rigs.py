@@ -177,8 +177,15 @@ class LAFAL_OT_add_image_mouth(bpy.types.Operator):
         return {"RUNNING_MODAL"}
 
     def execute(self, context):
+        import os
+        from ..core.exchange import files
         try:
-            obj = images.add_image_mouth(context, bpy.path.abspath(self.directory), step=self.step)
+            folder = bpy.path.abspath(self.directory)
+            if os.path.isdir(folder):      # every image checked before the first object is made
+                for f in sorted(os.listdir(folder)):
+                    if f.lower().endswith(images.EXTENSIONS):
+                        files.check_image(os.path.join(folder, f))
+            obj = images.add_image_mouth(context, folder, step=self.step)
         except LafalError as exc:
             report(self, {"ERROR"}, str(exc))
             return {"CANCELLED"}

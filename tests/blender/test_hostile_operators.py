@@ -205,3 +205,30 @@ def test_a_text_with_a_giant_integer_or_deep_nesting_is_one_error(face, body):
     before = _keys(face)
     _error(bpy.ops.lafal.update_line)
     assert _keys(face) == before
+
+
+# ---- rigs: a folder of mouth images with files that are not images --------------------------------------------
+@pytest.mark.parametrize("bad", ["text-as-png", "empty-png", "fifo-png"])
+def test_a_mouth_image_that_is_not_an_image_is_one_error_and_adds_nothing(ui_registered, tmp_path, no_hang, bad):
+    import base64
+    folder = tmp_path / "mouths"
+    folder.mkdir()
+    png = base64.b64decode("iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAYAAAAfFcSJAAAADUlEQVR42mNk+M9QDwADhgGAWjR9awAAAABJRU5ErkJggg==")
+    (folder / "X.png").write_bytes(png)
+    target = folder / "A.png"
+    if bad == "fifo-png":
+        os.mkfifo(target)
+    else:
+        target.write_bytes(b"" if bad == "empty-png" else b"not a picture")
+    objects, images = len(bpy.data.objects), len(bpy.data.images)
+    msg = _error(bpy.ops.lafal.add_image_mouth, directory=str(folder))
+    assert "A.png" in msg
+    assert (len(bpy.data.objects), len(bpy.data.images)) == (objects, images)
+
+
+def test_a_folder_of_real_mouth_images_still_works(ui_registered, tmp_path):
+    import base64
+    png = base64.b64decode("iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAYAAAAfFcSJAAAADUlEQVR42mNk+M9QDwADhgGAWjR9awAAAABJRU5ErkJggg==")
+    for n in ("A.png", "X.png"):
+        (tmp_path / n).write_bytes(png)
+    assert bpy.ops.lafal.add_image_mouth(directory=str(tmp_path)) == {"FINISHED"}

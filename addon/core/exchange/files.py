@@ -166,3 +166,22 @@ def write_text(path: str, text: str, devices: bool = True) -> None:
                 os.unlink(tmp)
             except OSError:
                 pass
+
+
+# how the image files Blender loads as mouths begin (PNG, JPEG, WebP = RIFF....WEBP, TIFF little/big endian)
+_IMAGE_STARTS = ((b"\x89PNG\r\n\x1a\n", 0), (b"\xff\xd8\xff", 0), (b"WEBP", 8), (b"II*\x00", 0), (b"MM\x00*", 0))
+
+
+def check_image(path: str) -> str:
+    """``path`` if it is a regular, non-empty file that starts as a PNG, JPEG, WebP or TIFF image; else one
+    sentence (Blender would load a text file named A.png as a pink placeholder, and block on a FIFO)."""
+    check_input(path, "the image")
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(16)
+    except OSError as exc:
+        raise LafalInputError(f"Cannot read the image {path}: {exc.strerror or exc}.") from None
+    if not any(head[at:at + len(sig)] == sig for sig, at in _IMAGE_STARTS):
+        raise LafalInputError(f"{os.path.basename(path)} is not a PNG, JPEG, WebP or TIFF image "
+                              f"({'empty' if not head else 'other content'}); replace or remove it.")
+    return path
