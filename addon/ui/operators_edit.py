@@ -377,7 +377,8 @@ class LAFAL_OT_replace_voice(_LineOp, bpy.types.Operator):
         try:
             obj, rec = self._obj_and_record(context)
             lexicon = bpy.path.abspath(s.lexicon) if s is not None and getattr(s, "lexicon", "") else ""
-            rec, notes = timings_store.aligned_record(rec, bpy.path.abspath(self.filepath), lexicon)
+            path = files.check_input(bpy.path.abspath(self.filepath), "the recording")   # a folder is no "missing"
+            rec, notes = timings_store.aligned_record(rec, path, lexicon)
             result = self._rewrite(context, obj, rec, made_from="recording", new_sound=True)
         except LafalError as exc:
             self.report({"ERROR"}, str(exc))

@@ -232,3 +232,16 @@ def test_a_folder_of_real_mouth_images_still_works(ui_registered, tmp_path):
     for n in ("A.png", "X.png"):
         (tmp_path / n).write_bytes(png)
     assert bpy.ops.lafal.add_image_mouth(directory=str(tmp_path)) == {"FINISHED"}
+
+
+@pytest.mark.parametrize("kind", ["folder", "fifo", "empty"])
+def test_replacing_the_guide_voice_with_a_folder_or_fifo_says_what_it_is(face, tmp_path, no_hang, kind):
+    path = tmp_path / "rec.wav"
+    if kind == "folder":
+        path.mkdir()
+    elif kind == "fifo":
+        os.mkfifo(path)
+    before = _keys(face)
+    msg = _error(bpy.ops.lafal.replace_voice, filepath="" if kind == "empty" else str(path))
+    assert "does not exist" not in msg, msg
+    assert _keys(face) == before
