@@ -205,7 +205,8 @@ def test_pgo_with_line_breaks_in_the_voice_name_reads_back(tmp_path):
     doc = papagayo.write_pgo(analyze("saya makan"), voice="Ibu\nGuru\tA")
     spans, _, _ = papagayo.read_pgo(doc)
     assert [s.text for s in spans] == ["saya", "makan"]
-    assert papagayo.voice_names(doc, "pgo") == ["Ibu Guru A"]
+    assert papagayo.voice_names(doc, "pgo") == ["Ibu Guru\tA"]
+    assert "my  song.wav" in papagayo.write_pgo(analyze("saya"), sound_path="my  song.wav")   # names kept as given
 
 
 def test_moho_write_then_read_gives_the_same_shapes():

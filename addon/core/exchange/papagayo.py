@@ -211,7 +211,8 @@ def write_pgo(analysis: dict, fps: float = 24.0, voice: str = "Voice 1", sound_p
     if float(doc["fps"]) != int(doc["fps"]):
         raise LafalInputError(f"A .pgo file stores whole frames per second; {fps:g} fps needs .pg2.")
     v = doc["voices"][0]
-    one = lambda t: " ".join(str(t).split()) or "-"  # noqa: E731  (a line break would end the field early)
+    # a line break inside a name or text would end its field early (only \n and \r end a line when reading)
+    one = lambda t: " ".join(str(t).replace("\r", "\n").split("\n")).strip() or "-"  # noqa: E731
     out = ["lipsync version 1", one(doc["sound_path"]), str(int(doc["fps"])), str(doc["sound_duration"]), "1",
            f"\t{one(v['name'])}", "\t" + one(v["text"].replace("\n", "|")), f"\t{len(v['phrases'])}"]
     for ph in v["phrases"]:
