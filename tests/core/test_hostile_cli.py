@@ -84,6 +84,11 @@ def test_export_to_an_unwritable_place_is_one_error(tmp_path, where):
     assert sorted(os.listdir(tmp_path)) == ["afile"]
 
 
+def test_export_to_an_empty_file_name_is_one_error_not_standard_output():
+    code, out, err = _run(["export", "saya", "--format", "srt", "-o", ""])
+    assert code == 2 and out == "" and err.startswith("error: "), (code, out, err)
+
+
 def test_export_replaces_an_existing_file_whole(tmp_path):
     out = tmp_path / "out.srt"
     out.write_text("x" * 100_000)

@@ -53,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
     voice, sound = check_text(args.voice, "The --voice name"), check_text(args.sound, "The --sound name")
     text = export(_analysis(args), args.format, fps=args.fps, unit=args.unit, max_chars=args.max_chars,
                   voice=voice, sound_file=sound, extended=args.extended_shapes)
-    if args.output:
+    if args.output is not None:                 # -o "" is a mistake, not standard output
         files.write_text(args.output, text)     # replaced whole, or left as it was
     else:
         sys.stdout.write(text)
