@@ -163,8 +163,8 @@ def _remove_track(ad, track):
             bpy.data.actions.remove(a, do_unlink=False)
 
 
-def _new_track(ad, name, act, slot, extrapolation):
-    track = ad.nla_tracks.new()
+def _new_track(ad, name, act, slot, extrapolation, prev=None):
+    track = ad.nla_tracks.new(prev=prev)
     track.name = name
     strip = track.strips.new(name, int(round(act.frame_range[0])), act)
     if getattr(strip, "action_slot", None) != slot:   # strips.new picks the action's slot (keys._add_track)
@@ -181,7 +181,9 @@ def _sync_rest(id_block, targets, base) -> None:
     if rest is None:
         act, slot = compat.new_action_for(id_block, REST_NAME)
         act[LIFE_PROP_ACTION] = ""
-        rest = _new_track(ad, REST_NAME, act, slot, "HOLD")
+        # right above the mouth's rest track when there is one, under the user's tracks: they mix over it, and it
+        # stays near the bottom, where a lookup by name (which walks from the bottom) finds it at once
+        rest = _new_track(ad, REST_NAME, act, slot, "HOLD", prev=keys._find_rest(ad))
     act = rest.strips[0].action
     have = {(fc.data_path, fc.array_index) for fc in compat.action_fcurves(act)}
     fcs = compat.fcurve_collection(act, act.slots[0] if getattr(act, "slots", None) and len(act.slots) else None)

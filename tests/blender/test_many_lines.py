@@ -199,3 +199,22 @@ def test_clear_lines_removes_only_those_lines(face, wav):
 def compat_strips(scene):
     from addon.blender import compat
     return list(compat.strips(scene.sequence_editor)) if scene is not None and scene.sequence_editor else []
+
+
+def test_a_users_own_blink_layer_shows_outside_the_lines_and_the_life_rest_stays_at_the_bottom(face):
+    from addon.blender import compat
+    key = face.data.shape_keys
+    act, slot = compat.new_action_for(key, "my blink")
+    keys.fill_fcurve(compat.fcurve_collection(act, slot), keys.data_path("AU45_Blink"), (1.0, 900.0), (0.5, 0.5))
+    ad = key.animation_data_create()
+    track = ad.nla_tracks.new()
+    track.name = "my blink"
+    strip = track.strips.new("my blink", 1, act)
+    compat.assign_strip_slot(strip, slot)
+    for i in range(3):
+        _write(face, f"L{i}", start=1 + 80 * i)
+    names = [t.name for t in ad.nla_tracks]
+    assert names[:3] == ["Lafal: rest", "Lafal life: rest", "my blink"]
+    scene = bpy.context.scene
+    scene.frame_set(600)                                   # after every line: only the user's layer plays
+    assert key.key_blocks["AU45_Blink"].value == pytest.approx(0.5, abs=1e-4)
