@@ -57,7 +57,7 @@ class LAFAL_OT_record_pose(bpy.types.Operator):
             return {"CANCELLED"}
         try:
             bones.record_pose(arm, self.source)
-        except ValueError as exc:
+        except (ValueError, LafalError) as exc:
             report(self, {"ERROR"}, str(exc))
             return {"CANCELLED"}
         report(self, {"INFO"}, "Lafal: recorded the {source} pose of {name}.", source=self.source, name=arm.name)

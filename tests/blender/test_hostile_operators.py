@@ -245,3 +245,13 @@ def test_replacing_the_guide_voice_with_a_folder_or_fifo_says_what_it_is(face, t
     msg = _error(bpy.ops.lafal.replace_voice, filepath="" if kind == "empty" else str(path))
     assert "does not exist" not in msg, msg
     assert _keys(face) == before
+
+
+def test_rendering_the_learner_video_into_a_fifo_is_one_error_without_blocking(face, tmp_path, no_hang):
+    # a guard (Blender's movie writer already refuses it): the operator must not hang on the FIFO
+    from addon.blender import life
+    bpy.context.scene[life.CAPTIONS_PROP] = True
+    assert bpy.ops.lafal.generate(text=TEXT, line_id="1", start_frame=1) == {"FINISHED"}
+    fifo = tmp_path / "learn.mp4"
+    os.mkfifo(fifo)
+    _error(bpy.ops.lafal.render_learner_video, filepath=str(fifo))
