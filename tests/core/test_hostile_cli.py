@@ -180,6 +180,21 @@ def test_align_text_file_errors_are_a_plain_sentence(tmp_path):
     assert "Errno" not in msg and "folder" in msg
 
 
+# ---- import from a pipe (process substitution) ----------------------------------------------------------------
+def test_import_reads_a_pipe_as_the_shell_gives_it(tmp_path):
+    fifo = tmp_path / "cues.tsv"
+    os.mkfifo(fifo)
+    writer = subprocess.Popen(["sh", "-c", f"printf '0.00\\tB\\n0.30\\tD\\n0.50\\tX\\n' > '{fifo}'"])
+    code, out, err = _run(["import", str(fifo), "--json"])
+    writer.wait(timeout=30)
+    assert code == 0, err
+    assert _json_lines(out)[0]["duration"] == pytest.approx(0.5)
+
+
+def test_import_of_a_device_is_one_error():
+    _one_error(["import", "/dev/zero"], "not a regular file")
+
+
 # ---- a closed pipe -----------------------------------------------------------------------------------------------
 @pytest.mark.parametrize("argv", [["export", "-", "--format", "audacity"], ["captions", "-"],
                                   ["export", "-", "--format", "animation"]])

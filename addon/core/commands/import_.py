@@ -36,7 +36,7 @@ def run(args: argparse.Namespace) -> int:
         lexicon = ELexicon(user_path=args.lexicon)
     text = check_text(args.text, "The --text") if args.text is not None else None
     voice = check_text(args.voice, "The --voice name") if args.voice is not None else None
-    result = import_file(args.path, text, args.format, lexicon, voice, args.fps)
+    result = import_file(args.path, text, args.format, lexicon, voice, args.fps, pipes=True)
     print_warnings(result)
     print(json_line(result) if args.json else _human(result))
     return 0

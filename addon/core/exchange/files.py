@@ -71,22 +71,24 @@ def loads_json(text: str, what: str):
         raise LafalInputError(f"The {what} is not valid JSON ({str(exc).split(';')[0]}).") from None
 
 
-def read_bytes(path: str) -> bytes:
-    """The bytes of a regular file of at most MAX_BYTES (a FIFO, device or folder is refused without opening
-    it: a FIFO would wait for a writer, /dev/zero never ends)."""
+def read_bytes(path: str, pipes: bool = False) -> bytes:
+    """The bytes of a regular file of at most MAX_BYTES. A folder or device is refused without opening it
+    (/dev/zero never ends); so is a FIFO unless ``pipes`` (the CLI: ``import <(curl …)``, read up to the limit;
+    in Blender a FIFO without a writer would block it)."""
     try:
         st = os.stat(path)
     except OSError as exc:
         raise LafalInputError(f"Cannot read {path}: {exc.strerror or exc}.") from None
     if stat.S_ISDIR(st.st_mode):
         raise LafalInputError(f"{path} is a folder, not a timings file.")
-    if not stat.S_ISREG(st.st_mode):
+    fifo = pipes and stat.S_ISFIFO(st.st_mode)
+    if not stat.S_ISREG(st.st_mode) and not fifo:
         raise LafalInputError(f"{path} is not a regular file (a device, pipe or socket).")
     if st.st_size > MAX_BYTES:
         raise LafalInputError(f"{path} is too big ({st.st_size / 2 ** 20:.0f} MB) for a timings file "
                               f"(at most {MAX_BYTES // 2 ** 20} MB).")
     try:
-        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+        fd = os.open(path, os.O_RDONLY | (0 if fifo else getattr(os, "O_NONBLOCK", 0)))  # a file swapped for a FIFO
         with os.fdopen(fd, "rb") as fh:
             raw = fh.read(MAX_BYTES + 1)
     except OSError as exc:

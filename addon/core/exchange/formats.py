@@ -93,10 +93,10 @@ def detect(path: str, text: str) -> str:
                           "result, a Moho switch file or an Audacity label track.")
 
 
-def read_text(path: str) -> str:
+def read_text(path: str, pipes: bool = False) -> str:
     """The file's text: UTF-8 (a byte-order mark is skipped), else Windows-1252 — what Papagayo 1.x on Windows
     and old tools write; a binary file (a NUL byte) is refused."""
-    raw = files.read_bytes(path)       # regular files only, at most files.MAX_BYTES
+    raw = files.read_bytes(path, pipes)     # regular files (and FIFOs if pipes), at most files.MAX_BYTES
     if b"\0" in raw[:4096]:
         raise LafalInputError(f"{path} is not a text file (a sound or a project of another kind?).")
     try:
@@ -144,8 +144,9 @@ def _relabel(spans, words_text: str | None):
 
 
 def import_file(path: str, words_text: str | None = None, fmt: str | None = None, lexicon=None,
-                voice: str | None = None, fps: float = 24.0) -> dict:
-    text = read_text(path)
+                voice: str | None = None, fps: float = 24.0, pipes: bool = False) -> dict:
+    """ANALYSIS of a file (``pipes``: a FIFO may be read too — the CLI; never in Blender)."""
+    text = read_text(path, pipes)
     return import_text(text, fmt or detect(path, text), words_text, lexicon, voice, fps)
 
 
