@@ -199,6 +199,11 @@ class LAFAL_OT_render_learner_video(bpy.types.Operator):
             report(self, {"ERROR"}, "There are no captions yet; turn Captions on and generate the line.")
             return {"CANCELLED"}
         path = bpy.path.abspath(self.filepath) or os.path.abspath("lafal_learn.mp4")
+        if os.path.exists(path) and not os.path.isfile(path) and not os.path.isdir(path):
+            # a FIFO or device: Blender's movie writer would open it and wait (for ever, for a FIFO)
+            report(self, {"ERROR"}, "Cannot render to {path}: it is not a regular file (a device, pipe or "
+                   "socket).", path=path)
+            return {"CANCELLED"}
         try:
             out = captions.render_video(context.scene, path)
         except (RuntimeError, OSError) as exc:

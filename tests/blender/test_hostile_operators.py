@@ -247,11 +247,10 @@ def test_replacing_the_guide_voice_with_a_folder_or_fifo_says_what_it_is(face, t
     assert _keys(face) == before
 
 
-def test_rendering_the_learner_video_into_a_fifo_is_one_error_without_blocking(face, tmp_path, no_hang):
-    # a guard (Blender's movie writer already refuses it): the operator must not hang on the FIFO
+def test_rendering_the_learner_video_into_a_fifo_is_refused_without_blocking(face, tmp_path, no_hang):
     from addon.blender import life
     bpy.context.scene[life.CAPTIONS_PROP] = True
     assert bpy.ops.lafal.generate(text=TEXT, line_id="1", start_frame=1) == {"FINISHED"}
     fifo = tmp_path / "learn.mp4"
-    os.mkfifo(fifo)
-    _error(bpy.ops.lafal.render_learner_video, filepath=str(fifo))
+    os.mkfifo(fifo)                   # Blender's movie writer opens it and waits for a reader
+    assert "not a regular file" in _error(bpy.ops.lafal.render_learner_video, filepath=str(fifo))
