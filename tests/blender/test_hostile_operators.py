@@ -107,7 +107,8 @@ def test_a_hand_edited_record_is_one_error_for_every_edit_operator_and_nothing_c
 
 
 # ---- times and frames -------------------------------------------------------------------------------------------
-@pytest.mark.parametrize("start,end", [(8.0, float("inf")), (float("nan"), 14.0), (8.0, 1e30), (-1e9, 14.0)])
+@pytest.mark.parametrize("start,end", [(8.0, float("inf")), (float("nan"), 14.0), (8.0, 1e30), (-1e9, 14.0),
+                                       (8.0, 1.5e6)])   # 17 h: inside a day, beyond Blender's last frame
 def test_moving_a_word_to_impossible_frames_is_one_error(face, start, end):
     before = _keys(face)
     _error(bpy.ops.lafal.edit_span, level="word", word=2, start=start, end=end)
