@@ -255,3 +255,21 @@ def test_names_as_a_list_and_as_a_file_still_work(tmp_path):
 @pytest.mark.parametrize("cmd", [["animate", "saya", "--json"], ["export", "saya", "--format", "animation"]])
 def test_an_absurdly_low_frame_rate_is_one_error(cmd):
     _one_error(cmd + ["--fps", "1e-300"], "frame rate")
+
+
+def _limited(argv):
+    """The CLI in a child with 1.5 GB of address space (so an unbounded read fails fast instead of eating RAM)."""
+    import resource
+
+    def cap():
+        resource.setrlimit(resource.RLIMIT_AS, (1500 * 2 ** 20, resource.RLIM_INFINITY))
+    return subprocess.run([sys.executable, "-m", "addon.core", *argv], cwd=ROOT, capture_output=True, text=True,
+                          timeout=120, preexec_fn=cap)
+
+
+@pytest.mark.xfail(strict=True, reason="commands.animate.load_json (M) reads --timings/--animation to the end: "
+                                       "/dev/zero is read until memory runs out (exit 2 only under a memory cap)")
+@pytest.mark.parametrize("cmd", [["export", "--format", "srt"], ["captions"], ["animate"]])
+def test_timings_from_a_device_are_refused_without_reading_it(cmd):
+    r = _limited(cmd + ["--timings", "/dev/zero"])
+    assert r.returncode == 2 and "not a regular file" in r.stderr, r.stderr
