@@ -35,7 +35,15 @@ def run(args: argparse.Namespace) -> int:
         raise LafalInputError(f"--offset must be between 0 and {MAX_SECONDS} seconds, not {args.offset:g}.")
     unit = "syllables" if args.syllables else "words"
     cues, offset = [], float(args.offset)
-    for analysis in analyses(args):
+    if args.timings:          # read bounded (a device is refused), then checked against the contract
+        if args.text is not None or args.file:
+            raise LafalInputError("Give either --timings or a text, not both.")
+        from .. import validate
+        from ..exchange import files
+        docs = validate.analyses(files.load_json_file(args.timings, "timings"), f"timings file {args.timings}")
+    else:
+        docs = analyses(args)
+    for analysis in docs:
         cues += captions.cues(analysis, unit=unit, max_chars=args.max_chars, offset=offset)
         offset += float(analysis.get("duration") or 0.0) + GAP_S
     if not cues:

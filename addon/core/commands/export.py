@@ -5,7 +5,6 @@ import argparse
 import sys
 
 from ..errors import LafalInputError
-from .animate import load_json
 from .textinput import add_text_arguments, check_text, print_warnings, read_texts
 
 
@@ -31,7 +30,8 @@ def _analysis(args: argparse.Namespace) -> dict:
     if args.timings:
         if args.text is not None or args.file:
             raise LafalInputError("Give either --timings or a text, not both.")
-        data = load_json(args.timings, "timings")
+        from ..exchange import files
+        data = files.load_json_file(args.timings, "timings")
         if isinstance(data, list):
             if len(data) != 1:
                 raise LafalInputError("The timings file holds several lines; export one line at a time.")

@@ -187,3 +187,22 @@ def check_image(path: str) -> str:
         raise LafalInputError(f"{os.path.basename(path)} is not a PNG, JPEG, WebP or TIFF image "
                               f"({'empty' if not head else 'other content'}); replace or remove it.")
     return path
+
+
+def load_json_file(path: str, what: str):
+    """A JSON document from ``path`` ('-': standard input), bounded like every exchange file: regular files and
+    pipes up to MAX_BYTES, never a device read to the end of memory (/dev/zero)."""
+    import sys
+    if path == "-":
+        stream = getattr(sys.stdin, "buffer", None)
+        raw = stream.read(MAX_BYTES + 1) if stream is not None else sys.stdin.read(MAX_BYTES + 1).encode()
+        if len(raw) > MAX_BYTES:
+            raise LafalInputError(f"The {what} on standard input is bigger than {MAX_BYTES // 2 ** 20} MB.")
+    else:
+        raw = read_bytes(path, pipes=True)
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise LafalInputError(f"The {what} file {path} is not valid UTF-8 (byte 0x{raw[exc.start]:02x} at "
+                              f"position {exc.start}).") from None
+    return loads_json(text, f"{what} file {path}")
