@@ -73,6 +73,30 @@ def line_strips(scene, line_id: str, character: str | None = None) -> list:
     return [s for s in coll if _mine(s, line_id, character)]
 
 
+def _ensure_record(scene) -> None:
+    """A file whose Lafal strips predate the record (or lost it): record them all in one pass, so the lookups of
+    line_strips stop scanning every strip per line. Strips from before characters existed (no character) match
+    any character and cannot be recorded: the record then stays incomplete and lookups scan, as before."""
+    se = scene.sequence_editor
+    rec = scene.get(RECORD)
+    if se is None or (rec is not None and rec.get("complete")):
+        return
+    found, complete = {}, True
+    for s in compat.strips(se):
+        lid, ch = s.get(LINE_PROP), s.get(CHAR_PROP)
+        if lid is None:
+            continue
+        if ch is None:
+            complete = False
+        else:
+            found[_record_key(lid, ch)] = s.name
+    if complete:
+        try:
+            scene[RECORD] = dict(found, complete=True)
+        except (TypeError, AttributeError, RuntimeError):   # linked scene: keep scanning
+            pass
+
+
 def _remember(scene, strip, line_id, character) -> None:
     rec = scene.get(RECORD)
     if rec is None:
@@ -94,6 +118,7 @@ _forget = forget
 
 def remove_line(scene, line_id: str, character: str | None = None) -> bool:
     """Remove the strip(s) of ``character``'s line ``line_id`` (any character's when None)."""
+    _ensure_record(scene)
     found = False
     for s in line_strips(scene, line_id, character):
         sound = getattr(s, "sound", None)

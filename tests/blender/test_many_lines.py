@@ -218,3 +218,17 @@ def test_a_users_own_blink_layer_shows_outside_the_lines_and_the_life_rest_stays
     scene = bpy.context.scene
     scene.frame_set(600)                                   # after every line: only the user's layer plays
     assert key.key_blocks["AU45_Blink"].value == pytest.approx(0.5, abs=1e-4)
+
+
+def test_strips_from_before_the_strip_record_are_recorded_once_and_replaced_not_duplicated(face, wav):
+    scene = bpy.context.scene
+    for i in range(3):
+        _write(face, f"L{i}", start=1 + 80 * i, sound_path=wav)
+    del scene[sound.RECORD]                                 # a file from before the record
+    _write(face, "L1", "ibu membaca koran", start=81, sound_path=wav)
+    lids = sorted(s.get(keys.LINE_PROP) for s in compat_strips(scene))
+    assert lids == ["L0", "L1", "L2"]
+    rec = scene[sound.RECORD]
+    assert rec["complete"] and len([k for k in rec.keys() if k != "complete"]) == 3
+    from addon.blender import scene as scene_mod
+    assert len(sound.line_strips(scene, "L2", scene_mod.character_id(face, assign=False))) == 1
