@@ -161,6 +161,8 @@ def check_fps(fps) -> float:
         x = float(fps)
     except (TypeError, ValueError):
         raise LafalInputError(f"The frame rate must be a number, not {fps!r}.") from None
-    if not math.isfinite(x) or x <= 0 or x > 1000:
-        raise LafalInputError(f"The frame rate must be a positive number of frames per second (up to 1000), not {fps!r}.")
+    # Blender's render.fps is an int >= 1 (fps_base only divides it down for 23.976 and the like): below 1 fps every
+    # key of a line lands on one or two frames.
+    if not math.isfinite(x) or x < 1 or x > 1000:
+        raise LafalInputError(f"The frame rate must be between 1 and 1000 frames per second, not {fps!r}.")
     return x
