@@ -250,8 +250,6 @@ def test_names_as_a_list_and_as_a_file_still_work(tmp_path):
 
 
 # ---- findings in files of other owners (NOTES.md): strict xfail until fixed there -------------------------------
-@pytest.mark.xfail(strict=True, reason="coart.controls.check_fps (S) takes any fps above 0: at 1e-300 fps every "
-                                       "key lands on frames 1-2 and animate/export exit 0")
 @pytest.mark.parametrize("cmd", [["animate", "saya", "--json"], ["export", "saya", "--format", "animation"]])
 def test_an_absurdly_low_frame_rate_is_one_error(cmd):
     _one_error(cmd + ["--fps", "1e-300"], "frame rate")
@@ -270,6 +268,14 @@ def _limited(argv):
 @pytest.mark.parametrize("cmd", [["export", "--format", "srt"], ["captions"]])
 def test_timings_from_a_device_are_refused_without_reading_it(cmd):
     r = _limited(cmd + ["--timings", "/dev/zero"])
+    assert r.returncode == 2 and "not a regular file" in r.stderr, r.stderr
+
+
+@pytest.mark.parametrize("cmd", [["analyze", "--file", "/dev/zero"], ["speak", "--file", "/dev/zero", "-o", "x.wav"],
+                                 ["align", "x.wav", "--file", "/dev/zero"], ["export", "--file", "/dev/zero",
+                                                                              "--format", "srt"]])
+def test_text_files_that_are_devices_are_refused_without_reading_them(cmd):
+    r = _limited(cmd)
     assert r.returncode == 2 and "not a regular file" in r.stderr, r.stderr
 
 

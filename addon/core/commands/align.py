@@ -2,11 +2,11 @@
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 
 from ..errors import LafalInputError
 from . import json_line
+from .textinput import read_file
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -22,16 +22,13 @@ def _transcript(args: argparse.Namespace) -> str:
     if args.file and args.text:
         raise LafalInputError("Give either a TEXT or --file, not both.")
     if args.file:
-        if os.path.isdir(args.file):
-            raise LafalInputError(f"The text file {args.file} is a folder; give the transcript's file.")
+        data = read_file(args.file)      # bounded; a folder or device named as such
         try:
-            with open(args.file, encoding="utf-8-sig") as fh:
-                text = " ".join(ln.strip() for ln in fh if ln.strip())
-        except OSError as exc:
-            raise LafalInputError(f"Cannot read the text file {args.file}: {exc.strerror or exc}.") from None
+            body = data.decode("utf-8-sig")
         except UnicodeDecodeError as exc:
-            raise LafalInputError(f"The text file {args.file} is not valid UTF-8 (byte 0x{exc.object[exc.start]:02x} "
+            raise LafalInputError(f"The text file {args.file} is not valid UTF-8 (byte 0x{data[exc.start]:02x} "
                                   f"at position {exc.start}).") from None
+        text = " ".join(ln.strip() for ln in body.split("\n") if ln.strip())
     else:
         text = args.text or ""
     if not text.strip():

@@ -42,16 +42,22 @@ def _stdin_text() -> str:
     return _decode(buf.read(), "Standard input")
 
 
+def read_file(path: str) -> bytes:
+    """The bytes of a text file (or a pipe), bounded: a device such as /dev/zero is refused, not read to the end
+    of memory."""
+    from ..exchange import files
+    try:
+        return files.read_bytes(path, pipes=True)
+    except LafalInputError as exc:
+        raise LafalInputError(f"Cannot use the text file: {exc}") from None
+
+
 def read_texts(args: argparse.Namespace) -> list[str]:
     """The texts to process: one from TEXT, or one per non-blank line of --file / stdin."""
     if args.file and args.text not in (None, "-"):
         raise LafalInputError("Give either a TEXT or --file, not both.")
     if args.file:
-        try:
-            with open(args.file, "rb") as fh:
-                data = fh.read()
-        except OSError as exc:
-            raise LafalInputError(f"Cannot read the text file {args.file}: {exc.strerror or exc}.") from None
+        data = read_file(args.file)
         texts = [ln for ln in _lines(_decode(data, f"The text file {args.file}")) if ln.strip()]
         if not texts:
             raise LafalInputError(f"The file {args.file} has no text.")

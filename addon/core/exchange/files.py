@@ -80,7 +80,7 @@ def read_bytes(path: str, pipes: bool = False) -> bytes:
     except OSError as exc:
         raise LafalInputError(f"Cannot read {path}: {exc.strerror or exc}.") from None
     if stat.S_ISDIR(st.st_mode):
-        raise LafalInputError(f"{path} is a folder, not a timings file.")
+        raise LafalInputError(f"{path} is a folder; give a file in it.")
     fifo = pipes and stat.S_ISFIFO(st.st_mode)
     if not stat.S_ISREG(st.st_mode) and not fifo:
         raise LafalInputError(f"{path} is not a regular file (a device, pipe or socket).")
