@@ -12,6 +12,7 @@ import math
 import os
 
 import bpy
+import numpy as np
 from mathutils import Euler, Matrix, Vector
 
 from . import compat, scene as scene_mod
@@ -77,7 +78,11 @@ def video_scene(scene, create: bool = True):
         # a scene strip's content is the scene's frame range when the strip was made (past it, the last frame is
         # held): when the range changed (a line was added), a new strip
         coll = compat.strips(vid.sequence_editor)
-        old = [s for s in coll if s.type == "SCENE" and s.scene == scene]
+        # the scene strip is found by its recorded name (a pass over every strip per line written made many
+        # lines with captions quadratic); not recorded or not found: one pass
+        hit = coll.get(vid.get(SCENE_STRIP_PROP) or "")
+        old = [hit] if hit is not None and hit.type == "SCENE" and hit.scene == scene else \
+            [s for s in coll if s.type == "SCENE" and s.scene == scene]
         if [compat.strip_span(s) for s in old] != [(scene.frame_start, scene.frame_end + 1)]:
             for s in old:
                 coll.remove(s)
@@ -86,7 +91,11 @@ def video_scene(scene, create: bool = True):
             strip.scene_camera = scene.camera
             strip.volume = 0.0     # the lines' sounds are strips of this scene (a scene strip's audio does not mix
             #                        down headless); a scene strip that also played it would double them
+            vid[SCENE_STRIP_PROP] = strip.name
     return vid
+
+
+SCENE_STRIP_PROP = "lafal_scene_strip"
 
 
 def _line_strips(vid, line_id=None):
@@ -102,7 +111,13 @@ def _free_channels(vid, items) -> int:
     if not items:
         return WORD_CHANNEL
     a, b = min(i["frame_start"] for i in items), max(i["frame_end"] for i in items)
-    busy = {s.channel for s in _line_strips(vid) if compat.strip_span(s)[0] < b and compat.strip_span(s)[1] > a}
+    coll = compat.strips(vid.sequence_editor)
+    cols = {}
+    for attr in (compat.STRIP_START, compat.STRIP_END, "channel"):   # one C loop each, not a Python pass
+        cols[attr] = np.empty(len(coll), dtype=np.int32)
+        coll.foreach_get(attr, cols[attr])
+    over = (cols[compat.STRIP_START] < b) & (cols[compat.STRIP_END] > a)
+    busy = set(cols["channel"][over].tolist())   # any strip there (the scene strip is on 1, under the rows)
     ch = WORD_CHANNEL
     while ch in busy or ch + 1 in busy:
         ch += 2

@@ -232,3 +232,16 @@ def test_strips_from_before_the_strip_record_are_recorded_once_and_replaced_not_
     assert rec["complete"] and len([k for k in rec.keys() if k != "complete"]) == 3
     from addon.blender import scene as scene_mod
     assert len(sound.line_strips(scene, "L2", scene_mod.character_id(face, assign=False))) == 1
+
+
+def test_the_captions_scene_keeps_one_scene_strip_that_follows_the_range(face):
+    scene = bpy.context.scene
+    for i in range(3):
+        _write(face, f"L{i}", start=1 + 80 * i, captions=True)
+        if i == 1:                                          # the user renames it: still found, still one
+            next(s for s in compat_strips(captions.video_scene(scene, create=False)) if s.type == "SCENE").name = "x"
+    vid = captions.video_scene(scene, create=False)
+    shots = [s for s in compat_strips(vid) if s.type == "SCENE"]
+    assert len(shots) == 1 and shots[0].scene == scene
+    from addon.blender import compat
+    assert compat.strip_span(shots[0]) == (scene.frame_start, scene.frame_end + 1)
