@@ -67,7 +67,13 @@ class GenerateJob:
             return True
         self.pos += len(batch)
         if self.done:
-            self.run.commit()
+            try:
+                self.run.commit()
+            except Exception as exc:   # every line is written; some earlier versions may still be there (muted)
+                if self.results:   # a warning, not an error: the run finishes as one undo step
+                    self.results[-1]["warnings"].append(
+                        f"Lafal wrote the lines but could not remove all their earlier versions ({why(exc)}); "
+                        "Undo takes the run back.")
         return self.done
 
     def run_all(self) -> None:
@@ -84,7 +90,7 @@ class GenerateJob:
                 self.run.rollback()
         except Exception as exc:   # never a traceback; say that the scene may not be as it was
             self.error = (f"{self.error} " if self.error else "") + \
-                f"Lafal could not take the run back completely ({why(exc)}); use Undo."
+                f"Lafal could not take the run back completely ({why(exc)}); the scene may be partly changed."
         if not keep:
             self.written.clear()
             self.results.clear()

@@ -188,6 +188,17 @@ def test_a_failure_while_the_earlier_versions_are_set_aside_loses_none_of_them(f
     assert snapshot(face) == before
 
 
+def test_a_commit_that_fails_still_finishes_the_run_with_a_warning(face, monkeypatch):
+    from addon.blender import transaction
+    _script(OLD)
+    assert bpy.ops.lafal.generate() == {"FINISHED"}
+    _script(NEW)
+    monkeypatch.setattr(transaction.Run, "commit", lambda self, done=None: (_ for _ in ()).throw(ValueError("x")))
+    assert bpy.ops.lafal.generate() == {"FINISHED"}             # one undo step holds the run
+    recs = [timings_store.load(face, f"L.{i}")["text"] for i in range(1, 6)]
+    assert recs == NEW
+
+
 def test_a_start_frame_overflow_on_line_3_is_refused_before_any_write(face, monkeypatch):
     _script(OLD)
     assert bpy.ops.lafal.generate() == {"FINISHED"}
