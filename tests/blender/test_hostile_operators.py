@@ -1,6 +1,7 @@
 """Issue 9, the operators added last session (edit timings, import/export, learners' view): hostile values, files
 and hand-edited line records give one report sentence (no traceback) and leave the scene, the keys, the line's
 Text and any existing output file as they were."""
+import contextlib
 import json
 import os
 import resource
@@ -55,17 +56,18 @@ def no_hang():
     signal.signal(signal.SIGALRM, old)
 
 
-@pytest.fixture
+@contextlib.contextmanager
 def disk_full():
-    """Writes beyond 64 bytes fail with EFBIG (as a full disk fails mid-write); SIGXFSZ is ignored."""
+    """Inside the block, writes beyond 64 bytes of a regular file fail with EFBIG, as a full disk fails mid-write
+    (SIGXFSZ ignored). Kept to the operator call: pytest's own report files must not hit the limit."""
     old_sig = signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
     old = resource.getrlimit(resource.RLIMIT_FSIZE)
-
-    def on():
-        resource.setrlimit(resource.RLIMIT_FSIZE, (64, old[1]))
-    yield on
-    resource.setrlimit(resource.RLIMIT_FSIZE, old)
-    signal.signal(signal.SIGXFSZ, old_sig)
+    resource.setrlimit(resource.RLIMIT_FSIZE, (64, old[1]))
+    try:
+        yield
+    finally:
+        resource.setrlimit(resource.RLIMIT_FSIZE, old)
+        signal.signal(signal.SIGXFSZ, old_sig)
 
 
 # ---- a line record edited by hand ---------------------------------------------------------------------------------
@@ -128,11 +130,14 @@ EXPORTS = [("export_timings", {"format": "srt"}), ("export_captions", {})]
 
 
 @pytest.mark.parametrize("name,kw", EXPORTS, ids=[n for n, _ in EXPORTS])
-def test_an_export_that_fails_mid_write_leaves_the_old_file(face, tmp_path, disk_full, name, kw):
+def test_an_export_that_fails_mid_write_leaves_the_old_file(face, tmp_path, name, kw):
     out = tmp_path / "line.srt"
     out.write_text("precious")
-    disk_full()
-    msg = _error(getattr(bpy.ops.lafal, name), filepath=str(out), **kw)
+    with disk_full():
+        with pytest.raises(RuntimeError) as err:
+            getattr(bpy.ops.lafal, name)(filepath=str(out), **kw)
+    msg = str(err.value).strip()
+    assert "Traceback" not in msg and msg.startswith("Error: ") and len(msg.splitlines()) == 1, msg
     assert "line.srt" in msg or "captions" in msg
     assert out.read_text() == "precious" and os.listdir(tmp_path) == ["line.srt"]
 
