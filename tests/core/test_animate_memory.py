@@ -66,6 +66,7 @@ def test_keys_made_one_channel_at_a_time_are_those_of_all_channels_together(monk
     a = analyze(MIXED + " " + " ".join(TABLE5_SENTENCES))
     want = json_line(coart.animate(a, frames="none"), compact=True) + "\n"
     monkeypatch.setattr(coart, "KEYS_TOGETHER", 0)   # what a clip longer than keys.BLOCK frames does
+    monkeypatch.setattr(coart, "KEYS_APART", 3)       # blocks of 3: the last one short (16 channels)
     assert _streamed(a, frames="none") == want
 
 

@@ -50,7 +50,7 @@ import numpy as np
 from ..errors import LafalInputError
 from ..gcpause import no_gc
 from .. import phonemes
-from . import constraints, dominance, hold, keys, segments, targets, timings
+from . import constraints, dominance, hold, keys, leadin, segments, targets, timings
 from .controls import Controls, check_fps, make_controls
 from .frames import FrameContext
 from .report import format_report, report
@@ -82,6 +82,18 @@ def run_passes(analysis: dict, fps: float, start_frame: int, controls: Controls,
                          long_pauses=timings.long_pauses(analysis))
     ctx = FrameContext.covering(plan.end_time, fps, start_frame)
     scaled = functools.partial(_scaled, controls=controls)
+    if gains is None and not keep_blended:   # a long silent lead-in is not computed (coart/leadin.py, S)
+        margin = _Chunks(timed, plan, ctx, controls, 0).margin
+        g = leadin.gap(plan, ctx, controls, margin)
+        if g is not None:
+            def run(sub):
+                v, w = dominance.blend(plan.segments, ctx=sub, controls=controls, target_of=scaled)
+                return v, w, constraints.apply(v, w, ctx=sub, timed=timed, plan=plan, controls=controls,
+                                               target_of=scaled)
+            values, cls_w, mandatory, closure_frames = leadin.passes(ctx, g, margin, run)
+            return {"timed": timed, "plan": plan, "context": ctx, "frames": ctx.frames, "values": values,
+                    "blended": None, "class_weights": cls_w, "mandatory": mandatory,
+                    "closure_frames": closure_frames}
     values, cls_w = dominance.blend(plan.segments, ctx=ctx, controls=controls, target_of=scaled)
     if gains is not None:   # strength from the voice: before the constraints, which re-impose closures and clamp
         from .strength import frame_gains
@@ -199,7 +211,18 @@ def _rounded_passes(timed, plan, ctx: FrameContext, c: Controls, weights: bool, 
     w_store = _Rounded(ctx.count, targets.N_CLASSES, 3) if weights else None
     mandatory = None
     chunks = _Chunks(timed, plan, ctx, c, CHUNK_FRAMES if chunk_frames is None else chunk_frames)
+    g = leadin.gap(plan, ctx, c, chunks.margin)   # a long silent lead-in's frames are rest (coart/leadin.py, S)
     for sub, segs, phon, pauses, keep in chunks:
+        if g is not None and g[0] <= sub.first_frame + keep.start and sub.first_frame + keep.stop <= g[1]:
+            rows = slice(keep.start + sub.first_frame - ctx.first_frame, keep.stop + sub.first_frame - ctx.first_frame)
+            values, cls_w, rest = leadin.rest_rows(rows.stop - rows.start, n_c, targets.N_CLASSES)
+            store.put(rows, values)
+            if w_store is not None:
+                w_store.put(rows, cls_w)
+            if mandatory is None:
+                mandatory = np.zeros((ctx.count, n_c), dtype=bool)
+            mandatory[rows] = rest
+            continue
         values, cls_w = dominance.blend(segs, ctx=sub, controls=c, target_of=scaled)
         fixed = constraints.apply(values, cls_w, ctx=sub, timed=phon, plan=dataclasses.replace(plan, pauses=pauses),
                                   controls=c, target_of=scaled)
@@ -302,14 +325,16 @@ def _widest_window(units, c: Controls) -> float:
 
 
 KEYS_TOGETHER = keys.BLOCK   # frames up to which all channels' keys are made in one call (tests lower it)
+KEYS_APART = 4               # channels per call beyond that (their keys are held until the call returns)
 
 
 def _channel_pairs(frames, store: _Rounded, mandatory: np.ndarray, tolerance: float):
     """(channel name, keys) in channel order, computed a block of channels at a time: all of them at once for a
-    short clip (all_channel_keys' own batches), one at a time for a long one (as all_channel_keys does itself)."""
+    short clip (all_channel_keys' own batches), KEYS_APART at a time for a long one (which all_channel_keys
+    simplifies one by one, as it does for all of them)."""
     names = targets.channels()
     n = len(frames)
-    per = len(names) if n <= KEYS_TOGETHER else 1
+    per = len(names) if n <= KEYS_TOGETHER else KEYS_APART   # (all_channel_keys goes a channel at a time then)
     for a in range(0, len(names), per):
         cols = slice(a, min(a + per, len(names)))
         for name, k in zip(names[cols], keys.all_channel_keys(frames, store.rounded(cols), mandatory[:, cols],
@@ -381,10 +406,13 @@ class _Rows:
                 self.cols.append(np.array(col, dtype=float))
 
     def __iter__(self):
-        (t0, t1), fr, (n0, n1, n2, n3) = self.tables, self.fr, self.names
+        (t0, t1), (n0, n1, n2, n3) = self.tables, self.names
+        start, fps = self.fr.keywords["start_frame"], self.fr.keywords["fps"]
         for a in range(0, len(self.cols[0]), FRAME_BLOCK):
             a0, a1, s, e = (col[a:a + FRAME_BLOCK].tolist() for col in self.cols)
-            yield from ({n0: t0[i], n1: t1[j], n2: fr(x), n3: fr(y)} for i, j, x, y in zip(a0, a1, s, e))
+            # round(start + t * fps, 3): _frame_of, inline
+            yield from ({n0: t0[i], n1: t1[j], n2: round(start + x * fps, 3), n3: round(start + y * fps, 3)}
+                        for i, j, x, y in zip(a0, a1, s, e))
 
 
 def _frame_of(t: float, *, start_frame: int, fps: float) -> float:

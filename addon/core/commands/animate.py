@@ -114,9 +114,13 @@ def run(args: argparse.Namespace) -> int:
     docs = analyses(args)
     if args.json and not (extras or getattr(args, "strength", False)):
         from ..coart import animation_parts
+        from ..gcpause import no_gc
         while docs:   # written a piece at a time; each analysis is let go once read (issue 9.12)
-            write_json_line(sys.stdout, lazy_channels(animation_parts(
-                docs.pop(0), fps=args.fps, start_frame=start, frames=args.frames, **controls_of(args))))
+            parts = lazy_channels(animation_parts(docs.pop(0), fps=args.fps, start_frame=start, frames=args.frames,
+                                                  **controls_of(args)))
+            with no_gc():   # millions of small key lists made and dropped (as animate() does, core/gcpause.py)
+                write_json_line(sys.stdout, parts)
+            del parts
         return 0
     for analysis in docs:
         anim = animate(analysis, fps=args.fps, start_frame=start, frames="weights" if extras else args.frames,
