@@ -147,10 +147,10 @@ def evaluate(kx: np.ndarray, ky: np.ndarray, x: np.ndarray, mode: str = "bezier"
 class _Curves:
     """C curves of n samples laid end to end in one flat series: y, x (frame within its curve), tolerance."""
 
-    def __init__(self, y: np.ndarray, tol: np.ndarray):
+    def __init__(self, y: np.ndarray, tol: np.ndarray, x: np.ndarray | None = None):
         c, n = y.shape
         self.y, self.tol = y.ravel(), tol.ravel()
-        self.x = np.tile(np.arange(n, dtype=float), c)
+        self.x = np.tile(np.arange(n, dtype=float) if x is None else x, c)
         self.xyt = np.stack([self.x, self.y, self.tol])
         self.last = np.zeros(c * n, dtype=bool)         # last sample of each curve
         self.last[n - 1::n] = True
@@ -233,8 +233,10 @@ def _changed(tan, tan_old, is_new):
     return (moved_r[:-1] | moved_l[1:]).nonzero()[0]
 
 
-def simplify_all(y: np.ndarray, mandatory: np.ndarray, tolerance: float) -> np.ndarray:
-    """Boolean keep-mask (C, n) for C per-frame series ``y`` (already rounded), each simplified on its own."""
+def simplify_all(y: np.ndarray, mandatory: np.ndarray, tolerance: float, x: np.ndarray | None = None) -> np.ndarray:
+    """Boolean keep-mask (C, n) for C per-frame series ``y`` (already rounded), each simplified on its own.
+    ``x``: the samples' frames from the first (float, n; default 0..n-1): a series with samples left out (see
+    _lead_in)."""
     c, n = y.shape
     if n < 3:
         return np.ones((c, n), dtype=bool)
@@ -246,7 +248,7 @@ def simplify_all(y: np.ndarray, mandatory: np.ndarray, tolerance: float) -> np.n
     keep |= mandatory & ~inside
     keep = keep.ravel()
     tol = np.where(mandatory, EXACT, tolerance)  # constraint frames must come out exact
-    cv = _Curves(y, tol)
+    cv = _Curves(y, tol, x)
     idx = keep.nonzero()[0]
     keyed = cv.tangents(idx)
     t, sub, g = cv.samples(idx, np.arange(len(idx) - 1))
@@ -310,9 +312,11 @@ def all_channel_keys(frames: np.ndarray, values: np.ndarray, mandatory: np.ndarr
     n, c = values.shape
     if n == 0:
         return [[] for _ in range(c)]
+    frames, values, mand, x = _lead_in(np.asarray(frames), values, mand)
+    n = len(frames)
     fr_obj = np.asarray(frames, float).tolist()   # one float object per frame, shared by every channel's keys
     top = 2 * 10 ** DECIMALS                      # values lie in [0, intensity <= 2]
-    if n * c <= SMALL or (c == 1 and n <= SMALL_ONE):
+    if x is None and (n * c <= SMALL or (c == 1 and n <= SMALL_ONE)):
         return _small_channel_keys(fr_obj, values, mand, tolerance, top)
     out: list = [None] * c
     per = max(1, BLOCK // n)    # channels simplified together: few numpy calls, arrays that stay in cache
@@ -324,7 +328,7 @@ def all_channel_keys(frames: np.ndarray, values: np.ndarray, mandatory: np.ndarr
         keep[const, 0] = keep[const, -1] = True   # flat channel: its two end keys (one for a 1-frame clip)
         live = np.flatnonzero(~const)
         if len(live):
-            keep[live] = simplify_all(y[live], mand[:, cols[live]].T, tolerance)
+            keep[live] = simplify_all(y[live], mand[:, cols[live]].T, tolerance, x)
         codes = np.rint(y[keep] * 10.0 ** DECIMALS).astype(np.int64)   # what rounded_floats does, row by row
         if len(codes) and (codes.min() < 0 or codes.max() > top):       # outside the table: plain floats
             for row, kp, j in zip(y, keep, cols.tolist()):
@@ -340,6 +344,49 @@ def all_channel_keys(frames: np.ndarray, values: np.ndarray, mandatory: np.ndarr
             out[j] = pairs[e0:e1]
     return out
 
+
+
+LEAD_IN = 256   # rows of a leading run of equal rows from which the run's inside is left out of the simplification
+LEAD_PAD = 8    # rows kept at either end of it (turning_points and significant look 3 rows to each side)
+
+
+def _lead_in(frames: np.ndarray, values: np.ndarray, mand: np.ndarray):
+    """(frames, values, mandatory, x): a line that starts late in its sound has a long silent lead-in, the same
+    rounded values from the first frame to just before the first phoneme (and, between the short relax ramps at
+    either end, the same mandatory rows: a rest pause). The inside of that run is left out of the
+    simplification (x: the kept rows' frames from the first), the same keys at a cost independent of its length:
+    * keys: the run's end rows are kept, so every local test (turning points, significance, flat runs) sees the
+      same neighbours; no key ever lands inside the run (below), so every left-out row lies in the key interval
+      [k, K] that holds the run's start (k before it, K after it);
+    * errors: from k on the curve is at the run's value c with a flat handle (an end key, or a flat left side),
+      so both the line and the Bezier (c + 3q u^2 (1-u) + dy u^3, q between 0 and dy) move away from c
+      monotonically in x, and the run's rows share one tolerance: a left-out row's excess is at most that of the
+      run's last row (with the line off there, the usual case for a lead-in at tolerance EXACT), so the worst row
+      of the interval, and whether it is off, are the same. x is exact (frame numbers), so are the kept floats.
+    tests/core/test_coart_lead_in.py: a line shifted by N seconds keys as the same line shifted by M seconds."""
+    n = len(frames)
+    if n < LEAD_IN or not (np.diff(frames[:2]) == 1).all():
+        return frames, values, mand, None
+    y0 = np.round(values[0], DECIMALS)
+    end = n
+    for a in range(1, n, 1 << 14):     # first row whose values differ, a block at a time
+        blk = slice(a, min(a + (1 << 14), n))
+        diff = ~(np.round(values[blk], DECIMALS) == y0).all(axis=1)
+        if diff.any():
+            end = a + int(diff.argmax())
+            break
+    if end < LEAD_IN or end >= n - LEAD_PAD:
+        return frames, values, mand, None
+    # the run: the longest stretch of rows before ``end`` with one mandatory row (the relax ramps at the clip's
+    # start and before the first phoneme round to the same values but are not mandatory)
+    cut = np.r_[0, np.flatnonzero((mand[1:end] != mand[:end - 1]).any(axis=1)) + 1, end]
+    k = int(np.argmax(np.diff(cut)))
+    start, stop = int(cut[k]), int(cut[k + 1])
+    if stop - start < LEAD_IN:
+        return frames, values, mand, None
+    rows = np.r_[0:start + LEAD_PAD, stop - LEAD_PAD:n]
+    f = frames[rows]
+    return f, values[rows], mand[rows], (f - frames[0]).astype(float)
 
 
 def _small_channel_keys(fr_obj: list, values: np.ndarray, mand: np.ndarray, tolerance: float, top: int) -> list:
