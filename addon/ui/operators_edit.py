@@ -231,6 +231,22 @@ class LAFAL_OT_apply_markers(_LineOp, bpy.types.Operator):
         return self._run(context, change)
 
 
+def _write_all(context, planned) -> list[dict]:
+    """The imported lines of every character as one run (transaction.write_lines): all, or on any failure none
+    and the scene as before — a second character failing must not leave the first one's line behind."""
+    from ..blender import transaction
+    from ..core import validate
+    fps, runs = _fps(context), []
+    for obj, _, rec in planned:
+        rows, controls, blend = _character_settings(context, obj)
+        validate.analysis(rec["analysis"], "imported timings")
+        req = timings_store.request_for(rec, controls, _markers(context), blend)
+        p = line.plan_from(req, rec["analysis"], fps, rec.get("sound", ""), base=rec["base"], edits=rec["edits"],
+                           made_from=rec["made_from"])
+        runs.append((obj, rows, p, line.curves_for(obj, p, rows)))
+    return transaction.write_lines(context.scene, runs)
+
+
 class LAFAL_OT_import_timings(bpy.types.Operator):
     """Animate a line from timings made elsewhere: Papagayo-NG .pg2/.pgo, Rhubarb TSV/JSON/XML, Moho .dat, Audacity
     labels"""
@@ -276,14 +292,13 @@ class LAFAL_OT_import_timings(bpy.types.Operator):
                 planned.append((obj, analysis, edits.new_record(
                     analysis, timings_store.character_of(obj, assign=True), lid, text=analysis.get("text", ""),
                     start_frame=start, sound=sound_file, made_from=made)))
-            results = [_LineOp._rewrite(self, context, obj, rec, made_from=rec["made_from"], new_sound=True)
-                       for obj, _, rec in planned]
+            results = _write_all(context, planned)
         except LafalError as exc:
             self.report({"ERROR"}, str(exc))
             return {"CANCELLED"}
-        for _, analysis, _ in planned:
-            for w in analysis.get("warnings", []):
-                self.report({"WARNING"}, w)
+        notes = [w for _, a, _ in planned for w in a.get("warnings", [])] + [w for r in results for w in r["warnings"]]
+        for w in notes:
+            self.report({"WARNING"}, w)
         who = ", ".join(o.name for o, _, _ in planned)
         self.report({"INFO"}, f"Lafal: imported {os.path.basename(path)} ({planned[0][1]['imported_from']}) as "
                               f"line {lid} of {who}: {sum(r['keys'] for r in results)} keys.")

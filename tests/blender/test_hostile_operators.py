@@ -260,3 +260,29 @@ def test_rendering_the_learner_video_into_a_fifo_is_refused_without_blocking(fac
     fifo = tmp_path / "learn.mp4"
     os.mkfifo(fifo)                   # Blender's movie writer opens it and waits for a reader
     assert "not a regular file" in _error(bpy.ops.lafal.render_learner_video, filepath=str(fifo))
+
+
+# ---- import of several characters: all or nothing ------------------------------------------------------------
+def test_a_two_voice_import_that_fails_on_the_second_character_writes_neither(ui_registered, tmp_path, monkeypatch):
+    from addon.blender import line
+    from addon.core.analyze import analyze
+    from addon.core.errors import LafalInputError
+    from addon.core.exchange import papagayo
+    budi, siti = make_test_face("Budi"), make_test_face("Siti")
+    a = json.loads(papagayo.write_pg2(analyze("Apa kabar?"), 24, voice="Budi"))
+    a["voices"] += json.loads(papagayo.write_pg2(analyze("Baik sekali."), 24, voice="Siti"))["voices"]
+    path = tmp_path / "scene.pg2"
+    path.write_text(json.dumps(a), encoding="utf-8")
+    bpy.context.scene.lafal.target = budi
+    real, calls = line._write, []
+
+    def second_fails(scene, obj, *args, **kw):
+        calls.append(obj.name)
+        if len(calls) == 2:
+            raise LafalInputError("The disk is on fire.")
+        return real(scene, obj, *args, **kw)
+    monkeypatch.setattr(line, "_write", second_fails)
+    _error(bpy.ops.lafal.import_timings, filepath=str(path), line_id="7", start_frame=1)
+    assert calls == ["Budi", "Siti"]
+    for face in (budi, siti):
+        assert timings_store.find(face, "7") is None and keys.line_action(face.data.shape_keys, "7") is None
