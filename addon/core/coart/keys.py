@@ -235,11 +235,15 @@ def _changed(tan, tan_old, is_new):
 
 def simplify_all(y: np.ndarray, mandatory: np.ndarray, tolerance: float, x: np.ndarray | None = None) -> np.ndarray:
     """Boolean keep-mask (C, n) for C per-frame series ``y`` (already rounded), each simplified on its own.
+    ``tolerance``: one for all, or one per series (C,).
     ``x``: the samples' frames from the first (float, n; default 0..n-1): a series with samples left out (see
     _lead_in)."""
     c, n = y.shape
     if n < 3:
         return np.ones((c, n), dtype=bool)
+    tolerance = np.asarray(tolerance, float)
+    if tolerance.ndim:
+        tolerance = tolerance[:, None]
     keep = significant(y, turning_points(y), tolerance)
     # a mandatory frame must come out exact: unless it lies inside a flat run it will need a key of its own, so
     # it gets one now (fewer rounds, and the greedy pass then places fewer keys around it)
@@ -305,19 +309,21 @@ def rounded_floats(y: np.ndarray, decimals: int, top: int) -> list:
 
 
 def all_channel_keys(frames: np.ndarray, values: np.ndarray, mandatory: np.ndarray,
-                     tolerance: float) -> list[list[list[float]]]:
-    """Keys of every channel of ``values`` (n_frames, C): per channel a list of [frame, value] pairs."""
+                     tolerance) -> list[list[list[float]]]:
+    """Keys of every channel of ``values`` (n_frames, C): per channel a list of [frame, value] pairs.
+    ``tolerance``: one for every channel, or one per channel (C,) (life's head rotations and brows)."""
     values = np.asarray(values)
     mand = np.asarray(mandatory, bool)
     n, c = values.shape
     if n == 0:
         return [[] for _ in range(c)]
+    tolerance = np.broadcast_to(np.asarray(tolerance, float), (c,))
     frames, values, mand, x = _lead_in(np.asarray(frames), values, mand)
     n = len(frames)
     fr_obj = np.asarray(frames, float).tolist()   # one float object per frame, shared by every channel's keys
     top = 2 * 10 ** DECIMALS                      # values lie in [0, intensity <= 2]
     if x is None and (n * c <= SMALL or (c == 1 and n <= SMALL_ONE)):
-        return _small_channel_keys(fr_obj, values, mand, tolerance, top)
+        return _small_channel_keys(fr_obj, values, mand, tolerance.tolist(), top)
     out: list = [None] * c
     per = max(1, BLOCK // n)    # channels simplified together: few numpy calls, arrays that stay in cache
     for a in range(0, c, per):
@@ -328,7 +334,7 @@ def all_channel_keys(frames: np.ndarray, values: np.ndarray, mandatory: np.ndarr
         keep[const, 0] = keep[const, -1] = True   # flat channel: its two end keys (one for a 1-frame clip)
         live = np.flatnonzero(~const)
         if len(live):
-            keep[live] = simplify_all(y[live], mand[:, cols[live]].T, tolerance, x)
+            keep[live] = simplify_all(y[live], mand[:, cols[live]].T, tolerance[cols[live]], x)
         codes = np.rint(y[keep] * 10.0 ** DECIMALS).astype(np.int64)   # what rounded_floats does, row by row
         if len(codes) and (codes.min() < 0 or codes.max() > top):       # outside the table: plain floats
             for row, kp, j in zip(y, keep, cols.tolist()):
@@ -389,7 +395,7 @@ def _lead_in(frames: np.ndarray, values: np.ndarray, mand: np.ndarray):
     return f, values[rows], mand[rows], (f - frames[0]).astype(float)
 
 
-def _small_channel_keys(fr_obj: list, values: np.ndarray, mand: np.ndarray, tolerance: float, top: int) -> list:
+def _small_channel_keys(fr_obj: list, values: np.ndarray, mand: np.ndarray, tolerance: list, top: int) -> list:
     """all_channel_keys for a short clip through smallkeys.simplify_channel (the same keys, a few numpy calls in
     all; a channel with a kept value outside the shared-float table gets rounded_floats' plain floats)."""
     n = len(fr_obj)
@@ -404,7 +410,7 @@ def _small_channel_keys(fr_obj: list, values: np.ndarray, mand: np.ndarray, tole
         elif n < 3:
             idx = list(range(n))
         else:
-            idx = simplify_channel(row, mk, tolerance)
+            idx = simplify_channel(row, mk, tolerance[j])
         kept = [code[i] for i in idx]
         if min(kept) < 0 or max(kept) > top:
             out.append(list(map(list, zip(map(fr_obj.__getitem__, idx), rounded_floats(y[j][idx], DECIMALS, top)))))

@@ -61,11 +61,10 @@ def life(analysis: dict, fps: float = 24.0, start_frame: int = 1, seed: int = 0,
     moves = brows.plan(syls, brows.prominence(pitch, loud), pro.source == "text")
     per = {"AU45_Blink": blinks.curve(bl, t), **brows.curves(moves, t), **head.curves(pro, t, rng)}
 
-    channels = {}
-    for name in LIFE_CHANNELS:
-        y = np.round(per[name], keymod.DECIMALS)
-        ks = keymod.all_channel_keys(fr, y[:, None], np.zeros((len(fr), 1), bool), TOLERANCE.get(name, 0.01))[0]
-        channels[name] = ks
+    # all seven channels in one simplification, each with its own tolerance (one call per channel cost ~x1.8)
+    y = np.round(np.stack([per[name] for name in LIFE_CHANNELS], axis=1), keymod.DECIMALS)
+    ks = keymod.all_channel_keys(fr, y, np.zeros(y.shape, bool), [TOLERANCE.get(n, 0.01) for n in LIFE_CHANNELS])
+    channels = dict(zip(LIFE_CHANNELS, ks))
     return {"channels": channels, "source": pro.source,
             "events": {"blinks": [{"start_frame": round(start_frame + b.start * fps, 3),
                                    "end_frame": round(start_frame + (b.start + b.duration) * fps, 3),
