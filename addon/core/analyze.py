@@ -209,11 +209,46 @@ def _pause_strengths(analysis: dict) -> dict[int, str]:
     return out
 
 
+_ATOMS = frozenset((str, int, float, bool, type(None)))
+
+
+def _copied(d: dict, skip: str = "") -> dict:
+    """A new dict with d's items: numbers and texts as they are (immutable), anything else deep-copied, ``skip``
+    left for the caller."""
+    out = d.copy()
+    for k, v in d.items():
+        if type(v) not in _ATOMS and k != skip:
+            out[k] = copy.deepcopy(v)
+    return out
+
+
+def _skeleton_copy(analysis: dict) -> dict:
+    """copy.deepcopy(analysis) for retime, which rewrites every time: new dicts for the analysis, its words,
+    syllables and phonemes, sharing only their immutable values (deepcopy's memo and per-object dispatch were
+    ~75 % of importing 10^6 cues). Malformed parts (not lists of dicts) are deep-copied as they are."""
+    def level(items, child, below):
+        if not isinstance(items, list) or not all(isinstance(x, dict) for x in items):
+            return copy.deepcopy(items)
+        out = []
+        for x in items:
+            y = _copied(x, child)
+            if child in x:
+                y[child] = below(x[child])
+            out.append(y)
+        return out
+    phonemes = functools.partial(level, child="", below=None)
+    syllables = functools.partial(level, child="phonemes", below=phonemes)
+    out = _copied(analysis, "words")
+    if "words" in analysis:
+        out["words"] = level(analysis["words"], "syllables", syllables)
+    return out
+
+
 def retime(analysis: dict, intervals: Sequence[tuple[float, float]], duration: float | None = None,
            min_pause: float = 0.02) -> dict:
     """A copy of `analysis` whose phonemes take `intervals` (in phoneme order); syllable and word times follow,
     and pauses are the gaps between words longer than `min_pause` seconds (plus any leading gap)."""
-    out = copy.deepcopy(analysis)
+    out = _skeleton_copy(analysis)
     phs = list(iter_phonemes(out))
     if len(intervals) != len(phs):
         raise LafalInputError(f"Got {len(intervals)} phoneme times for {len(phs)} phonemes.")
