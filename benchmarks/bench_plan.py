@@ -8,11 +8,17 @@ each measurement alternates baseline and current code. Times are the best of sev
 (time.process_time) and wall time both: this machine is shared, so read the ratios rather than the absolute
 figures. Also checks that both give the same JSON for every line measured.
 
-Run: python benchmarks/bench_plan.py [--base REV] [--lines 1000] [--no-base]
+Second round, each against the previous code path in the same process (switched off or wrapped, same output
+checked): a line whose first phoneme starts an hour into its timings (the silent lead-in skipped: coart/leadin.py,
+keys._lead_in), life() on short lines (its seven channels in one simplification), analyze.retime (a skeleton copy
+instead of copy.deepcopy).
+
+Run: python benchmarks/bench_plan.py [--base REV] [--lines 1000] [--no-base] [--second-only]
 """
 from __future__ import annotations
 
 import argparse
+import copy
 import importlib
 import io
 import json
@@ -110,13 +116,112 @@ def throughput(variants, lines, chunk=50):
     return [(len(lines) / c, len(lines) / w) for c, w in zip(cpu, wall)]
 
 
+def shifted(analysis: dict, seconds: float) -> dict:
+    """The analysis with every start/end (and the duration) moved ``seconds`` later."""
+    out = copy.deepcopy(analysis)
+
+    def walk(o):
+        if isinstance(o, dict):
+            for k, v in o.items():
+                if k in ("start", "end") and isinstance(v, (int, float)):
+                    o[k] = v + seconds
+                else:
+                    walk(v)
+        elif isinstance(o, list):
+            for v in o:
+                walk(v)
+    walk(out)
+    out["duration"] += seconds
+    return out
+
+
+def turns(fns, rounds=3):
+    """Best CPU seconds of each function, taking turns."""
+    best = [float("inf")] * len(fns)
+    for _ in range(rounds):
+        for j, fn in enumerate(fns):
+            c0 = time.process_time()
+            fn()
+            best[j] = min(best[j], time.process_time() - c0)
+    return best
+
+
+def second_round(lines) -> int:
+    from addon.core import life as lifemod
+    from addon.core.coart import keys, leadin
+    from addon.core.commands import json_line
+
+    def full(fn):      # the lead-in computed frame by frame (both shortcuts off)
+        saved = leadin.MIN_GAP, keys.LEAD_IN
+        leadin.MIN_GAP, keys.LEAD_IN = 10 ** 12, 10 ** 12
+        try:
+            return fn()
+        finally:
+            leadin.MIN_GAP, keys.LEAD_IN = saved
+    print("a line starting late in its sound: animate('saya makan' shifted, fps=24, frames='none'), CPU s, "
+          "best of 3 turns: lead-in skipped vs computed frame by frame")
+    for sec in (600.0, 3600.0):
+        a = shifted(cur_analyze.analyze("saya makan"), sec)
+        fast = lambda: cur_coart.animate(a, fps=24, frames="none")   # noqa: E731
+        if json_line(fast()) != json_line(full(fast)):
+            print("OUTPUT DIFFERS for the lead-in")
+            return 1
+        t = turns([fast, lambda: full(fast)])
+        print(f"  lead-in {sec:6.0f} s   now {t[0]:6.3f}   frame by frame {t[1]:6.3f}   x{t[1] / t[0]:.1f}")
+
+    real = keys.all_channel_keys
+
+    def per_channel(frames, values, mandatory, tolerance):   # life's old way: one call per channel
+        import numpy as np
+        tol = np.broadcast_to(np.asarray(tolerance, float), (values.shape[1],))
+        return [real(frames, values[:, j:j + 1], mandatory[:, j:j + 1], float(tol[j]))[0]
+                for j in range(values.shape[1])]
+    analyses = [cur_analyze.analyze(t) for t in lines[:300]]
+    now = lambda: [lifemod.life(a, fps=24, seed=1) for a in analyses]   # noqa: E731
+
+    def old():
+        keys.all_channel_keys = per_channel
+        try:
+            return now()
+        finally:
+            keys.all_channel_keys = real
+    if now() != old():
+        print("OUTPUT DIFFERS for life")
+        return 1
+    t = turns([now, old])
+    print(f"life() on {len(analyses)} lines of 1-8 words, ms per line (CPU): one call {t[0] / len(analyses) * 1e3:.2f}"
+          f"   one per channel {t[1] / len(analyses) * 1e3:.2f}   x{t[1] / t[0]:.2f}")
+
+    big = cur_analyze.analyze(" ".join(["saya makan nasi goreng di rumah makan padang"] * 400))
+    iv = [(p["start"] * 1.1, p["end"] * 1.1) for p in cur_analyze.iter_phonemes(big)]
+    skel = cur_analyze._skeleton_copy
+
+    def deep():
+        cur_analyze._skeleton_copy = copy.deepcopy
+        try:
+            return cur_analyze.retime(big, iv)
+        finally:
+            cur_analyze._skeleton_copy = skel
+    fast = lambda: cur_analyze.retime(big, iv)   # noqa: E731
+    if json.dumps(fast()) != json.dumps(deep()):
+        print("OUTPUT DIFFERS for retime")
+        return 1
+    t = turns([fast, deep], rounds=5)
+    print(f"analyze.retime of {len(iv)} phonemes, ms (CPU): skeleton copy {t[0] * 1e3:.0f}   deepcopy {t[1] * 1e3:.0f}"
+          f"   x{t[1] / t[0]:.2f}")
+    return 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--base", default=BASE, help="git revision of the baseline (default: %(default)s)")
     ap.add_argument("--no-base", action="store_true", help="current code only")
     ap.add_argument("--lines", type=int, default=1000)
+    ap.add_argument("--second-only", action="store_true", help="only the second round's comparisons")
     args = ap.parse_args(argv)
     cur = (cur_analyze, cur_coart)
+    if args.second_only:
+        return second_round(short_lines(args.lines))
     with tempfile.TemporaryDirectory() as tmp:
         base = None
         if not args.no_base:
@@ -152,7 +257,7 @@ def main(argv=None) -> int:
         print(row)
         if base is not None:
             sys.path.remove(tmp)
-    return 0
+    return second_round(lines)
 
 
 if __name__ == "__main__":
