@@ -94,6 +94,12 @@ def parse(body: str, name: str = "the line's text") -> dict:
     except json.JSONDecodeError as exc:
         raise LafalInputError(f"The text {name!r} is not valid JSON any more ({exc.msg}, line {exc.lineno}); "
                               "undo the change to it or regenerate the line.") from None
+    except RecursionError:
+        raise LafalInputError(f"The text {name!r} is nested too deeply to be a line's record; undo the change to "
+                              "it or regenerate the line.") from None
+    except ValueError as exc:   # an integer of more than 4300 digits
+        raise LafalInputError(f"The text {name!r} is not valid JSON any more ({str(exc).split(';')[0]}); undo the "
+                              "change to it or regenerate the line.") from None
     rec = edits_mod.check_record(rec)
     if not isinstance(rec.get("analysis"), dict):   # stored only when edits make it differ from the base
         rec["analysis"] = rec["base"]

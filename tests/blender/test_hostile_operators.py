@@ -199,9 +199,6 @@ def test_hostile_timings_files_through_the_import_operator_change_nothing(face, 
 
 
 # ---- findings in files of other owners (NOTES.md): strict xfail until fixed there -------------------------------
-@pytest.mark.xfail(strict=True, reason="timings_store.parse (L1) catches only JSONDecodeError: a 5000-digit "
-                                       "integer (ValueError) or deep nesting (RecursionError) in the line's Text "
-                                       "is a traceback; core/exchange/files.loads_json catches all three")
 @pytest.mark.parametrize("body", ['{"a": 1' + "0" * 5000 + "}", "[" * 100_000 + "]" * 100_000],
                          ids=["5000-digits", "deep"])
 def test_a_text_with_a_giant_integer_or_deep_nesting_is_one_error(face, body):
