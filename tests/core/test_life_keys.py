@@ -1,5 +1,6 @@
 """life() simplifies its seven channels in one keys.all_channel_keys call with a tolerance per channel: the same
-keys as simplifying each channel on its own with its tolerance (what it did before)."""
+keys as simplifying each channel on its own with its tolerance (what it did before); and the head's smoothing filter
+in Python floats gives the numpy loop's floats."""
 from __future__ import annotations
 
 import numpy as np
@@ -51,3 +52,14 @@ def test_each_life_channel_keeps_its_own_tolerance():
     y = keys.evaluate(*np.array(out["channels"]["Head_Yaw"]).T, fr, "linear")
     coarse = keys.all_channel_keys(fr, np.round(y, 4)[:, None], np.zeros((len(fr), 1), bool), 0.01)[0]
     assert len(coarse) < got
+
+
+def test_head_smoothing_in_python_floats_is_the_numpy_scalar_loop_bit_for_bit():
+    from addon.core.life import head
+    rng = np.random.default_rng(0)
+    for n in (1, 2, 7, 300):
+        for scale in (1e-3, 1.0, 1e3):
+            x = rng.normal(size=n) * scale
+            dt, tau = float(rng.uniform(0.001, 0.05)), float(rng.uniform(0.0, 1.0))
+            a = 1.0 - np.exp(-dt / max(tau, 1e-6))
+            assert np.array_equal(head.smooth(x, dt, tau), head._smooth_array(x.copy(), a))

@@ -15,6 +15,24 @@ def smooth(x: np.ndarray, dt: float, tau: float) -> np.ndarray:
     if len(x) == 0:
         return x
     a = 1.0 - np.exp(-dt / max(tau, 1e-6))
+    if x.dtype != np.float64:
+        return _smooth_array(x, a)
+    # the same IEEE double operations in Python floats (indexing numpy scalars was ~5x slower)
+    a = float(a)
+    out = []
+    acc = 0.0
+    for i, v in enumerate(x.tolist()):
+        if not i:
+            acc = v
+        acc += a * (v - acc)
+        out.append(acc)
+    for k in range(len(out) - 1, -1, -1):
+        acc += a * (out[k] - acc)
+        out[k] = acc
+    return np.array(out)
+
+
+def _smooth_array(x: np.ndarray, a) -> np.ndarray:
     y = np.empty_like(x)
     acc = x[0]
     for k in range(len(x)):
