@@ -215,13 +215,12 @@ def _rounded_passes(timed, plan, ctx: FrameContext, c: Controls, weights: bool, 
     for sub, segs, phon, pauses, keep in chunks:
         if g is not None and g[0] <= sub.first_frame + keep.start and sub.first_frame + keep.stop <= g[1]:
             rows = slice(keep.start + sub.first_frame - ctx.first_frame, keep.stop + sub.first_frame - ctx.first_frame)
-            values, cls_w, rest = leadin.rest_rows(rows.stop - rows.start, n_c, targets.N_CLASSES)
-            store.put(rows, values)
+            store.data[rows] = 0                        # values 0.0 (the code and the float alike)
             if w_store is not None:
-                w_store.put(rows, cls_w)
+                w_store.put(rows, leadin.rest_rows(rows.stop - rows.start, 0, targets.N_CLASSES)[1])
             if mandatory is None:
                 mandatory = np.zeros((ctx.count, n_c), dtype=bool)
-            mandatory[rows] = rest
+            mandatory[rows] = True
             continue
         values, cls_w = dominance.blend(segs, ctx=sub, controls=c, target_of=scaled)
         fixed = constraints.apply(values, cls_w, ctx=sub, timed=phon, plan=dataclasses.replace(plan, pauses=pauses),
