@@ -374,13 +374,14 @@ def _lead_in(frames: np.ndarray, values: np.ndarray, mand: np.ndarray):
     if n < LEAD_IN or not (np.diff(frames[:2]) == 1).all():
         return frames, values, mand, None
     y0 = np.round(values[0], DECIMALS)
-    end = n
-    for a in range(1, n, 1 << 14):     # first row whose values differ, a block at a time
-        blk = slice(a, min(a + (1 << 14), n))
+    end, a, size = n, 1, LEAD_IN
+    while a < n:                       # first row whose values differ, in growing blocks (usually in the first)
+        blk = slice(a, min(a + size, n))
         diff = ~(np.round(values[blk], DECIMALS) == y0).all(axis=1)
         if diff.any():
             end = a + int(diff.argmax())
             break
+        a, size = a + size, min(4 * size, 1 << 14)
     if end < LEAD_IN or end >= n - LEAD_PAD:
         return frames, values, mand, None
     # the run: the longest stretch of rows before ``end`` with one mandatory row (the relax ramps at the clip's
