@@ -279,8 +279,6 @@ def test_text_files_that_are_devices_are_refused_without_reading_them(cmd):
     assert r.returncode == 2 and "not a regular file" in r.stderr, r.stderr
 
 
-@pytest.mark.xfail(strict=True, reason="commands.animate.load_json (M) reads --timings/--animation to the end: "
-                                       "/dev/zero is read until memory runs out (exit 2 only under a memory cap)")
 @pytest.mark.parametrize("cmd", [["animate"], ["report"]])
 def test_animate_timings_from_a_device_are_refused_without_reading_it(cmd):
     r = _limited(cmd + ["--timings", "/dev/zero"])

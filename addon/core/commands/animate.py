@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 
 from .. import validate
@@ -35,19 +34,10 @@ def controls_of(args: argparse.Namespace) -> dict:
 
 
 def load_json(path: str, what: str):
-    try:
-        if path == "-":
-            return json.load(sys.stdin)
-        with open(path, encoding="utf-8-sig") as fh:
-            return json.load(fh)
-    except OSError as exc:
-        raise LafalInputError(f"Cannot read the {what} file {path}: {exc.strerror or exc}.") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise LafalInputError(f"The {what} file {path} is not valid JSON ({exc}).") from None
-    except ValueError as exc:   # e.g. an integer of more than 4300 digits
-        raise LafalInputError(f"The {what} file {path} is not valid JSON ({str(exc).split(';')[0]}).") from None
-    except RecursionError:
-        raise LafalInputError(f"The {what} file {path} is nested too deeply to be timings JSON.") from None
+    """The JSON document of --timings/--animation, read bounded like every exchange file (regular files and pipes
+    up to 64 MB; a device such as /dev/zero is refused unread) with every failure as one sentence."""
+    from ..exchange.files import load_json_file
+    return load_json_file(path, what)
 
 
 def analyses(args: argparse.Namespace) -> list[dict]:
