@@ -349,13 +349,6 @@ def clear_lines(obj, line_ids) -> int:
 
 # --- hooks called by line.py (plan → write → clear) ------------------------------------------------------------
 
-def apply_strength(animation: dict, analysis: dict, req) -> None:
-    """Strength from the voice on the planned animation, when the line asks for it (before its curves are made)."""
-    if getattr(req, "strength", False):
-        from ..core.coart import strength
-        strength.apply(animation, analysis)
-
-
 LIFE_PROP, SEED_PROP, CAPTIONS_PROP = "lafal_life", "lafal_life_seed", "lafal_captions"
 
 

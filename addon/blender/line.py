@@ -138,9 +138,12 @@ def check_start(line_id, start_frame) -> None:
                               f"(-{MAX_FRAME}..{MAX_FRAME}).")
 
 
-def _animate(analysis, fps, start_frame, controls, frames="weights"):
+def _animate(analysis, fps, start_frame, controls, frames="weights", strength=False):
     from ..core import coart
     kw = {k: v for k, v in controls.items() if v is not None}
+    if strength:   # the gains inside one animation, not animate + re-animate (strength is on by default in the UI)
+        from ..core.coart import strength as strength_mod
+        return strength_mod.animate_with(analysis, fps=fps, start_frame=start_frame, frames=frames, **kw)
     return coart.animate(analysis, fps=fps, start_frame=start_frame, frames=frames, **kw)
 
 
@@ -150,8 +153,7 @@ def plan_from(req: LineRequest, analysis: dict, fps: float, sound_path: str = ""
     is the one given (kept as it is)."""
     check_line_id(req.line_id)
     check_start(req.line_id, req.start_frame)
-    animation = _animate(analysis, fps, req.start_frame, dict(req.controls))
-    life_mod.apply_strength(animation, analysis, req)
+    animation = _animate(analysis, fps, req.start_frame, dict(req.controls), strength=bool(req.strength))
     warnings = list(analysis.get("warnings") or []) + list(animation.get("warnings") or [])
     return Plan(req, analysis, animation, fps, sound_path, [], list(dict.fromkeys(warnings)),
                 base=base if base is not None else analysis, edits=list(edits or []), made_from=made_from)
@@ -193,8 +195,7 @@ def plan(req: LineRequest, fps: float, frames: str = "weights") -> Plan:
         analysis = analyze.analyze(text, rate=req.rate, lexicon=lexicon)
         info.append("No recording and no guide voice: keys only, no sound strip.")
     warnings += list(analysis.get("warnings") or [])
-    animation = _animate(analysis, fps, req.start_frame, dict(req.controls), frames)
-    life_mod.apply_strength(animation, analysis, req)
+    animation = _animate(analysis, fps, req.start_frame, dict(req.controls), frames, strength=bool(req.strength))
     warnings += list(animation.get("warnings") or [])
     return Plan(req, analysis, animation, fps, sound_path, info, list(dict.fromkeys(warnings)))
 

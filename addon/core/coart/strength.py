@@ -122,6 +122,17 @@ def apply(animation: dict, analysis: dict, gains: dict | None = None, audio=None
     return animation
 
 
+def animate_with(analysis: dict, *, fps: float, start_frame: int, frames: str = "weights", audio=None,
+                 **controls) -> dict:
+    """``apply(animate(analysis, ...), analysis)`` in ONE animation instead of two: the same dict (tests compare
+    them). The add-on has strength on by default, so each line was co-articulated twice, the first time for nothing."""
+    from . import animate
+    gains = syllable_gains(analysis, audio=audio)
+    out = animate(analysis, fps=fps, start_frame=start_frame, frames=frames, gains=gains, **controls)
+    out["strength"] = {"source": gains["source"], "jaw": gains["jaw"], "lips": gains["lips"]}
+    return out
+
+
 def format_range(strength: dict) -> str:
     return (f"strength from the {strength['source']}: jaw x{strength['jaw'][0]:.2f}–{strength['jaw'][1]:.2f}, "
             f"lips x{strength['lips'][0]:.2f}–{strength['lips'][1]:.2f}")
