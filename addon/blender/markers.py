@@ -34,23 +34,7 @@ def recorded(owner, line_id) -> list:
 
 
 def remove_line(scene, owner, line_id: str) -> int:
-    rec = _records(owner)
-    if rec is None or _slot(line_id) not in rec:
-        return 0
-    wanted = {}
-    for r in rec[_slot(line_id)]:
-        k = (str(r["name"]), int(r["frame"]))
-        wanted[k] = wanted.get(k, 0) + 1
-    mine = []
-    for m in scene.timeline_markers:
-        k = (m.name, m.frame)
-        if wanted.get(k):
-            wanted[k] -= 1
-            mine.append(m)
-    for m in mine:
-        scene.timeline_markers.remove(m)
-    del rec[_slot(line_id)]
-    return len(mine)
+    return remove_lines(scene, owner, [line_id])
 
 
 def remove_lines(scene, owner, line_ids) -> int:
