@@ -83,7 +83,7 @@ def banded(X: np.ndarray, Y: np.ndarray, lo: np.ndarray, hi: np.ndarray):
                 m[0] = 0.0
         else:                            # the first row reads the previous block's last row, at its width
             d = shift[b0]
-            minimum(diag_v[d], up_v[d], m)
+            minimum(diag_v[d], up_v[d], out=m)
             less(up_v[d], diag_v[d], from_up[0])
         add(CS[0], m, T)
         acc(T, 0, None, M)
@@ -93,7 +93,7 @@ def banded(X: np.ndarray, Y: np.ndarray, lo: np.ndarray, hi: np.ndarray):
         for i, cs, s_row, fu, fl in zip(range(b0 + 1, b1), CS[1:], S_blk[1:], from_up[1:], from_left[1:]):
             d = shift[i]
             diag, up = diag_v[d], up_v[d]
-            minimum(diag, up, m)
+            minimum(diag, up, out=m)
             less(up, diag, fu)
             add(cs, m, T)
             acc(T, 0, None, M)
