@@ -121,23 +121,25 @@ def _owner_set(owner, prop, value) -> None:
         pass
 
 
-def _rebuild_index(ad) -> dict:
-    """One pass: {line id: [tracks]}; the owner's index is rewritten from it."""
+def _rebuild_index(ad, prop: str = INDEX_PROP, tag=None) -> dict:
+    """One pass: {line id: [tracks]}; the owner's index ``prop`` is rewritten from it. ``tag``: a track's line id
+    or None (default: mouth line tracks; life.py passes its own for the life tracks)."""
+    tag = tag or _line_of
     found = {}
     for t in (ad.nla_tracks if ad else ()):
-        lid = _line_of(t)
+        lid = tag(t)
         if lid:
             found.setdefault(lid, []).append(t)
     if ad is not None:
-        _owner_set(ad.id_data, INDEX_PROP, {slot(lid): ts[-1].name for lid, ts in found.items()})
+        _owner_set(ad.id_data, prop, {slot(lid): ts[-1].name for lid, ts in found.items()})
     return found
 
 
-def _index(ad):
-    ix = ad.id_data.get(INDEX_PROP)
+def _index(ad, prop: str = INDEX_PROP, tag=None):
+    ix = ad.id_data.get(prop)
     if ix is None or not hasattr(ix, "keys"):
-        _rebuild_index(ad)
-        ix = ad.id_data.get(INDEX_PROP)
+        _rebuild_index(ad, prop, tag)
+        ix = ad.id_data.get(prop)
     return ix if ix is not None and hasattr(ix, "keys") else None
 
 

@@ -114,21 +114,11 @@ def _rest(ad):
 
 
 def _rebuild_index(ad) -> dict:
-    found = {}
-    for t in ad.nla_tracks:
-        lid = _life_of(t)
-        if lid:
-            found.setdefault(lid, []).append(t)
-    keys._owner_set(ad.id_data, INDEX_PROP, {keys.slot(lid): ts[-1].name for lid, ts in found.items()})
-    return found
+    return keys._rebuild_index(ad, INDEX_PROP, _life_of)
 
 
 def _index(ad):
-    ix = ad.id_data.get(INDEX_PROP)
-    if ix is None or not hasattr(ix, "keys"):
-        _rebuild_index(ad)
-        ix = ad.id_data.get(INDEX_PROP)
-    return ix if ix is not None and hasattr(ix, "keys") else None
+    return keys._index(ad, INDEX_PROP, _life_of)
 
 
 def _line_tracks(ad, lid: str) -> list:
