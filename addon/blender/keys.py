@@ -23,7 +23,7 @@ import math
 import bpy
 import numpy as np
 
-from . import compat
+from . import compat, pages
 # re-exported: writers and tests use keys.fill_fcurve & co (fill_fcurves below looks fill_fcurve up here)
 from .fcurves import AUTO_CLAMPED, BEZIER, SMOOTHING_NONE, _enum_value, fill_fcurve  # noqa: F401
 
@@ -54,6 +54,20 @@ def _line_of(track):
     act = _track_action(track)
     line = act.get(LINE_PROP) if act is not None else None
     return line if isinstance(line, str) else None
+
+
+def _lines_of(track) -> list[str]:
+    """Every line id a track holds: one for a line's own track, several for a page (blender/pages.py)."""
+    lid = _line_of(track)
+    if not lid:
+        return []
+    if lid == pages.PAGE_MARK:
+        return pages.ids(_track_action(track))
+    return [lid]
+
+
+def _is_page(track) -> bool:
+    return _line_of(track) == pages.PAGE_MARK
 
 
 def _is_rest(track) -> bool:
@@ -124,12 +138,11 @@ def _owner_set(owner, prop, value) -> None:
 def _rebuild_index(ad, prop: str = INDEX_PROP, tag=None) -> dict:
     """One pass: {line id: [tracks]}; the owner's index ``prop`` is rewritten from it. ``tag``: a track's line id
     or None (default: mouth line tracks; life.py passes its own for the life tracks)."""
-    tag = tag or _line_of
     found = {}
     for t in (ad.nla_tracks if ad else ()):
-        lid = tag(t)
-        if lid:
-            found.setdefault(lid, []).append(t)
+        for lid in (_lines_of(t) if tag is None else [tag(t)]):
+            if lid:
+                found.setdefault(lid, []).append(t)
     if ad is not None:
         _owner_set(ad.id_data, prop, {slot(lid): ts[-1].name for lid, ts in found.items()})
     return found
@@ -150,12 +163,12 @@ def _tracks_of(ad, line_id) -> list:
     lid = str(line_id)
     ix = _index(ad)
     if ix is None:     # the index cannot be kept (linked data)
-        return [t for t in ad.nla_tracks if _line_of(t) == lid]
+        return [t for t in ad.nla_tracks if lid in _lines_of(t)]
     name = ix.get(slot(lid))
     if name is None:
         return []
     t = ad.nla_tracks.get(name)
-    if t is not None and _line_of(t) == lid:
+    if t is not None and (_line_of(t) == lid or (_is_page(t) and lid in _lines_of(t))):
         return [t]
     return _rebuild_index(ad).get(lid, [])   # renamed, removed or retagged behind our back
 
@@ -238,17 +251,34 @@ def _remove_track(ad, track) -> None:
 
 def line_ids(key) -> list[str]:
     ad = key.animation_data
-    return [line for line in map(_line_of, ad.nla_tracks if ad else ()) if line]
+    return [line for t in (ad.nla_tracks if ad else ()) for line in _lines_of(t)]
 
 
 def line_action(key, line_id: str):
+    """The action that plays the line (for a packed line, its page's: other lines' keys are in it too)."""
     tracks = _tracks_of(key.animation_data, line_id)
     return _track_action(tracks[0]) if tracks else None
 
 
 def line_frame_range(key, line_id: str):
-    act = line_action(key, line_id)
-    return tuple(act.frame_range) if act else None
+    tracks = _tracks_of(key.animation_data, line_id)
+    if not tracks:
+        return None
+    act = _track_action(tracks[0])
+    if _is_page(tracks[0]):
+        row = next(r for r in pages.lines(act) if r[0] == str(line_id))
+        return (float(row[1]), float(row[2]))
+    return tuple(act.frame_range)
+
+
+def _unpack_pages(key, tracks) -> bool:
+    """Unpack the pages among ``tracks`` (their lines on tracks of their own); True when there was one."""
+    found = False
+    for t in tracks:
+        if _is_page(t):
+            pages.unpack(key, t)
+            found = True
+    return found
 
 
 def _driven_paths(ad) -> set[str]:
@@ -409,6 +439,8 @@ def write_line(key, line_id: str, curves: dict, blend: str = DEFAULT_BLEND,
     had_ad = key.animation_data is not None
     ad = key.animation_data or key.animation_data_create()
     old = _tracks_of(ad, line_id)   # replaced only once the new line is complete: all or nothing
+    if _unpack_pages(key, old):     # a packed line: its page's lines first go on tracks of their own
+        old = _tracks_of(ad, line_id)
     had_rest = _find_rest(ad) is not None
     name = unique_track_name(ad, track_name(line_id), taken=REST)
     act = track = None
@@ -457,6 +489,7 @@ def set_whole_range(act, lo: float, hi: float) -> None:
 
 def clear_line(key, line_id: str, sync: bool = True) -> bool:
     ad = key.animation_data
+    _unpack_pages(key, _tracks_of(ad, line_id))
     found = False
     for t in _tracks_of(ad, line_id):
         _remove_track(ad, t)
@@ -474,12 +507,16 @@ def clear_lines(key, line_ids=None) -> list[str]:
     ad = key.animation_data
     wanted = None if line_ids is None else {str(i) for i in line_ids}
     gone, actions = [], []
+    if wanted is not None:   # a page that keeps some of its lines: those go on tracks of their own first
+        split = [t for t in _lafal_tracks(ad) if _is_page(t) and wanted & set(_lines_of(t))
+                 and not set(_lines_of(t)) <= wanted]
+        _unpack_pages(key, split)
     for t in _lafal_tracks(ad):
-        lid = _line_of(t)
-        if lid and (wanted is None or lid in wanted):
+        ids = _lines_of(t)
+        if ids and (wanted is None or set(ids) <= wanted):
             actions.extend(s.action for s in t.strips if s.action)
             ad.nla_tracks.remove(t)
-            gone.append(lid)
+            gone.extend(ids)
     unused = [a for a in dict.fromkeys(actions) if a.users == 0]
     if unused:
         bpy.data.batch_remove(unused)

@@ -301,22 +301,30 @@ def clear_head(obj, line_id: str | None = None) -> int:
     return clear_track(ctl[0], line_id) if ctl is not None else 0
 
 
-def write(obj, line_id: str, life: dict) -> dict:
-    """Write ``life`` (core.life.life(...)) for the line: returns a summary (shape keys, head control, blinks)."""
+def shape_curves(obj, life: dict) -> dict:
+    """The blink/brow curves of ``life`` on the face's shape keys: {(data path, 0): (frames, values)}."""
     ch = life["channels"]
     key = obj.data.shape_keys
-    rows = shape_rows(key.key_blocks.keys()) if key else []
     curves = {}
-    for src, key_name, w in rows:
+    for src, key_name, w in (shape_rows(key.key_blocks.keys()) if key else []):
         ks = ch.get(src)
         if ks:
             curves[(keys.data_path(key_name), 0)] = (np.array([k[0] for k in ks], float),
                                                      w * np.array([k[1] for k in ks], float))
-    if key is not None:
+    return curves
+
+
+def write(obj, line_id: str, life: dict, on_key: bool = True) -> dict:
+    """Write ``life`` (core.life.life(...)) for the line: returns a summary (shape keys, head control, blinks).
+    ``on_key=False``: the blink/brow keys are in the line's page already (blender/pages.py), only the head goes."""
+    key = obj.data.shape_keys
+    rows = shape_rows(key.key_blocks.keys()) if key else []
+    curves = shape_curves(obj, life)
+    if key is not None and on_key:
         if curves and key.animation_data is None:
             key.animation_data_create()
         write_track(key, line_id, curves, {k: 0.0 for k in curves})
-    head = write_head(obj, line_id, ch)
+    head = write_head(obj, line_id, life["channels"])
     info = [] if head else ["No head control (set the face's \"lafal_head\" property): no head motion."]
     if not curves:
         info.append("The face has no blink or brow shape keys: no blinks or brows.")
@@ -364,15 +372,20 @@ def wants_captions(scene, req=None) -> bool:
     return bool(scene.get(CAPTIONS_PROP, False))
 
 
-def after_write(scene, obj, p) -> dict:
-    """Life tracks and caption strips of a written line, as its request (or the character/scene) asks; returns
-    summary extras."""
-    from . import captions
+def make(obj, p) -> dict:
+    """The line's life (core.life.life) with the character's seed."""
     from ..core.life import life as make_life
+    return make_life(p.analysis, fps=p.fps, start_frame=p.request.start_frame, seed=life_seed(obj, p.request))
+
+
+def after_write(scene, obj, p, packed: dict | None = None) -> dict:
+    """Life tracks and caption strips of a written line, as its request (or the character/scene) asks; returns
+    summary extras. ``packed``: the line's life, whose blink/brow keys are in its page already."""
+    from . import captions
     req, out, info = p.request, {}, []
-    if obj.type == "MESH" and wants_life(obj, req):
-        data = make_life(p.analysis, fps=p.fps, start_frame=req.start_frame, seed=life_seed(obj, req))
-        s = write(obj, req.line_id, data)
+    if obj.type == "MESH" and (packed is not None or wants_life(obj, req)):
+        data = packed if packed is not None else make(obj, p)
+        s = write(obj, req.line_id, data, on_key=packed is None)
         info += s.pop("info")
         out["life"] = s
     elif obj.type == "MESH":

@@ -293,7 +293,9 @@ def write(scene, obj, p: Plan, rows, curves: dict | None = None, run=None) -> di
         raise
 
 
-def _write(scene, obj, p: Plan, rows, curves, note) -> dict:
+def _write(scene, obj, p: Plan, rows, curves, note, packed=None) -> dict:
+    """``packed``: (page action, (first, last), life or None) of a line a run packed (blender/packing.py): its
+    keys are written already."""
     if note:
         p.info.append(note)
     key = targets.owner(obj)    # the mesh's Key; the object itself for rigs and 2D mouths (D2)
@@ -303,10 +305,13 @@ def _write(scene, obj, p: Plan, rows, curves, note) -> dict:
     if clash:
         warnings.append(f"Your own action on {key.name} also keys {', '.join(clash)}; your keys win there.")
     char = scene_mod.character_id(obj)   # strips and markers are found by character + line
-    act = targets.write_line(obj, p, rows, curves) if key is obj else \
-        keys.write_line(key, p.request.line_id, curves, blend=p.request.blend,
-                        action_name=f"{keys.track_name(p.request.line_id)} ({char})")   # actions are file-wide
-    first, last = act.frame_range
+    if packed is not None:
+        act, (first, last) = packed[0], packed[1]
+    else:
+        act = targets.write_line(obj, p, rows, curves) if key is obj else \
+            keys.write_line(key, p.request.line_id, curves, blend=p.request.blend,
+                            action_name=f"{keys.track_name(p.request.line_id)} ({char})")   # actions are file-wide
+        first, last = act.frame_range
     strip = None
     old_voices = _guide_voices(scene, p.request.line_id, char)
     if p.sound_path:
@@ -331,7 +336,7 @@ def _write(scene, obj, p: Plan, rows, curves, note) -> dict:
         markers.remove_line(scene, key, p.request.line_id)
     scene_mod.extend_range(scene, first, last)
     timings_store.remember(obj, p)   # the line's timings and edits, kept in the .blend (issue 12)
-    learn = life_mod.after_write(scene, obj, p)   # life tracks and caption strips (issue 13)
+    learn = life_mod.after_write(scene, obj, p, packed[2] if packed else None)   # life, captions (issue 13)
     n_keys = sum(len(f) for f, _ in curves.values())
     return {"line": p.request.line_id, "action": act.name, "frames": (first, last), "keys": n_keys,
             "shape_keys": len(curves), "strip": strip.name if strip else None, "markers": n_markers,

@@ -24,7 +24,7 @@ import os
 
 import bpy
 
-from . import captions, compat, keys, life as life_mod, markers, scene as scene_mod, sound, targets, timings_store
+from . import captions, compat, keys, life as life_mod, markers, pages, scene as scene_mod, sound, targets, timings_store
 
 PARK = "\x1flafal parked\x1f"     # a parked line's id is PARK + its id (no id a user types starts with \x1f)
 PARK_NAME = "Lafal parked: "
@@ -101,6 +101,7 @@ class Run:
         self.objs: dict[str, object] = {}          # object name → object
         self.ids: dict[str, set[str]] = {}         # object name → the run's line ids
         self.tracks: list[tuple] = []              # (owner, action, prop, line id, obj name, track name, action name, mute)
+        self.pages: list[tuple] = []               # (owner, action, page record, line ids, obj name, track name, action name, mute)
         self.strips: list[tuple] = []              # (scene, parked name, name, line id, obj name, channel, mute, kind)
         self.marks: list[tuple] = []               # (owner, line id, obj name)
         self.texts: dict[tuple, str | None] = {}   # (obj name, line id) → the stored timings before the run
@@ -150,6 +151,19 @@ class Run:
     def _park_tracks(self, owner, name) -> None:
         ad = owner.animation_data
         ids = self.ids[name]
+        for t in [t for t in (ad.nla_tracks if ad else ()) if pages.is_page(t)]:
+            act = t.strips[0].action
+            held = pages.ids(act)
+            if not ids & set(held):
+                continue
+            if not set(held) <= ids:   # the run rewrites some of the page's lines: each on its own track first
+                pages.unpack(owner, t)
+                continue
+            self.pages.append((owner, act, act[pages.PAGE_PROP], held, name, t.name, act.name, t.mute))
+            pages.retag(act, lambda lid: PARK + lid)
+            t.mute = True
+            _rename(t, _parked_name(t.name))
+            _rename(act, _parked_name(act.name))
         for t in (ad.nla_tracks if ad else ()):
             act = t.strips[0].action if len(t.strips) else None
             if act is None:
@@ -244,10 +258,11 @@ class Run:
         if keep is not None:   # the lines never written keep nothing of the run (e.g. the line Esc stopped)
             self._sweep_new({n: {lid for lid in ids if (n, lid) not in keep} for n, ids in self.ids.items()})
             self._restore_texts(lambda name, lid: (name, lid) not in keep)
+        self._split_pages(kept)
         voices = set()
         acts = []
         by_owner = {}
-        for t in self.tracks:
+        for t in self.tracks + [(e[0], e[1], None, e[3][0], e[4]) for e in self.pages if kept(e[4], e[3][0])]:
             if kept(t[4], t[3]):
                 by_owner.setdefault(t[0].as_pointer(), (t[0], set()))[1].add(t[1].as_pointer())
                 acts.append(t[1])
@@ -342,8 +357,38 @@ class Run:
             if ids:
                 line.clear_lines(self.scene, self.objs[name], sorted(ids))
 
+    def _split_pages(self, which) -> None:
+        """A parked page whose lines ``which`` takes only in part: unpacked (still parked), one entry per line."""
+        for entry in list(self.pages):
+            owner, act, rec, held, name = entry[:5]
+            picks = {bool(which(name, lid)) for lid in held}
+            if len(picks) < 2:
+                continue
+            self.pages.remove(entry)
+            track = next(t for t in owner.animation_data.nla_tracks if len(t.strips) and t.strips[0].action == act)
+            pages.unpack(owner, track)
+            parked = {PARK + lid: lid for lid in held}
+            for t in owner.animation_data.nla_tracks:
+                a = t.strips[0].action if len(t.strips) else None
+                for prop, prefix in ((keys.LINE_PROP, keys.PREFIX), (life_mod.LIFE_PROP_ACTION, life_mod.TRACK_PREFIX)):
+                    lid = parked.get(a.get(prop)) if a is not None else None
+                    if lid is not None:
+                        t.mute = True
+                        self.tracks.append((owner, a, prop, lid, name, prefix + lid, prefix + lid, False))
+            _forget_index(owner)
+
     def _unpark(self, which) -> None:
         """Put the parked versions ``which(obj name, line id)`` back as they were."""
+        self._split_pages(which)
+        for owner, act, rec, held, name, tname, aname, mute in self.pages:
+            if which(name, held[0]):
+                act[pages.PAGE_PROP] = rec
+                _rename(act, aname)
+                for t in owner.animation_data.nla_tracks:
+                    if len(t.strips) and t.strips[0].action == act:
+                        t.mute = mute
+                        _rename(t, tname)
+                _forget_index(owner)
         by_owner = {}
         for entry in self.tracks:
             if which(entry[4], entry[3]):
@@ -412,11 +457,11 @@ def write_lines(scene, planned, run: Run | None = None) -> list[dict]:
     run = run if run is not None else Run(scene)
     try:
         run.begin([(o, p.request.line_id) for o, _, p, _ in planned])
-        out = []
-        for o, r, p, c in planned:
-            run.failed_line = p.request.line_id   # the line being written when something fails
-            out.append(line.write(scene, o, p, r, c, run=run))
-        run.failed_line = None
+        from . import packing
+        counts: dict[str, int] = {}
+        for o, _, _, _ in planned:
+            counts[o.name] = counts.get(o.name, 0) + 1
+        out = packing.write_planned(scene, planned, run, counts)   # run.failed_line: the line being written
     except BaseException:
         run.rollback()
         raise

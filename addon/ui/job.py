@@ -8,7 +8,7 @@ The operator's modal() only calls step() and reports.
 """
 from __future__ import annotations
 
-from ..blender import cast, line, transaction
+from ..blender import cast, line, packing, transaction
 from ..core.errors import LafalError
 
 BATCH = 8   # lines per step: a step stays short enough for Esc to answer promptly
@@ -30,6 +30,9 @@ class GenerateJob:
         self.run = transaction.Run(scene, [req for req, _, _ in items])
         self._begun = False
         self.current = None                # the line being written
+        self.counts: dict[str, int] = {}   # object name → lines the run writes on it (runs of many are packed)
+        for _, obj, _ in items:
+            self.counts[obj.name] = self.counts.get(obj.name, 0) + 1
 
     @property
     def total(self) -> int:
@@ -48,15 +51,17 @@ class GenerateJob:
             if not self._begun:   # after the first plans (bad input fails there), before the first write
                 self._begun = True
                 self.run.begin([(obj, req.line_id) for req, obj, _ in self.items])
-            for obj, rows, p, curves in planned:
-                self.current = p.request.line_id
-                self.results.append(line.write(self.scene, obj, p, rows, curves, run=self.run))
+            self.current = planned[0][2].request.line_id if planned else None
+            results = packing.write_planned(self.scene, planned, self.run, self.counts)
+            self.current = None
+            for (obj, rows, p, curves), res in zip(planned, results):
+                self.results.append(res)
                 self.written.append((obj, p.request.line_id))
                 self.next_start = int(cast.line_end(p, curves, self.fps) + line.GAP_S * self.fps + 0.999999)
-            self.current = None
         except LafalError as exc:
             self.error = str(exc)
         except Exception as exc:   # a refused write, a full disk, a removed datablock: one sentence
+            self.current = self.run.failed_line or self.current
             self.error = f"Lafal could not write line {self.current} ({why(exc)}); nothing was kept." \
                 if self.current is not None else f"Lafal could not write the lines ({why(exc)}); nothing was kept."
         except BaseException:      # Ctrl-C: the scene as before, then on up

@@ -1,0 +1,75 @@
+"""Writing a run's lines, packed into pages where that keeps them exact (blender/pages.py, issue 9.11).
+
+``write_planned`` is what a run (ui/job.py, transaction.write_lines) calls instead of line.write per line. A line
+is packed when the run writes at least pages.PACK_FROM lines onto its Key, it blends ADD, it has no track on the
+Key now (the run has parked its earlier version), and its keys (and its life's blink/brow keys) each cover their
+group's whole frame range; every other line is written by line.write as before. Results come back in the order of
+``planned``.
+"""
+from __future__ import annotations
+
+from . import keys, life as life_mod, line, pages, scene as scene_mod, targets
+
+
+def _packable(obj, p, curves, life):
+    """(first, last, mouth curves, life curves) for a line that can go in a page, else None."""
+    if p.request.blend != "ADD" or obj.type != "MESH" or targets.is_other(obj) or not curves:
+        return None
+    key = obj.data.shape_keys
+    if key is None or keys._tracks_of(key.animation_data, p.request.line_id):
+        return None
+    mouth = pages.span(curves)
+    if mouth is None:
+        return None
+    lcurves = {}
+    if life is not None:
+        lcurves = {path: fv for (path, _), fv in life_mod.shape_curves(obj, life).items()}
+        if lcurves and pages.span(lcurves) is None:
+            return None
+        if {keys.data_path(k) for k in curves} & set(lcurves):
+            return None
+    ends = [mouth] + ([pages.span(lcurves)] if lcurves else [])
+    return min(a for a, _ in ends), max(b for _, b in ends), curves, lcurves
+
+
+def write_planned(scene, planned, run, counts: dict) -> list[dict]:
+    """``planned`` = [(obj, rows, plan, curves)]; ``counts`` {object name: lines the whole run writes on it}."""
+    out: list = [None] * len(planned)
+    packs: dict[str, list] = {}
+    seen: dict[tuple, int] = {}
+    for obj, _, p, _ in planned:
+        k = (obj.name, str(p.request.line_id))
+        seen[k] = seen.get(k, 0) + 1
+    for i, (obj, rows, p, curves) in enumerate(planned):
+        if run is None or counts.get(obj.name, 0) < pages.PACK_FROM or seen[(obj.name, str(p.request.line_id))] > 1:
+            continue
+        life = life_mod.make(obj, p) if obj.type == "MESH" and life_mod.wants_life(obj, p.request) else None
+        got = _packable(obj, p, curves, life)
+        if got is not None:
+            packs.setdefault(obj.name, []).append((i, got, life))
+    packed_at = {i for items in packs.values() for i, _, _ in items}
+    for i, (obj, rows, p, curves) in enumerate(planned):   # the others first, in order, as line.write does
+        if i not in packed_at:
+            run_line(run, p)
+            out[i] = line.write(scene, obj, p, rows, curves, run=run)
+    for items in packs.values():
+        obj = planned[items[0][0]][0]
+        key = obj.data.shape_keys
+        char = scene_mod.character_id(obj)
+        at = {str(planned[i][2].request.line_id): (i, got, life) for i, got, life in items}
+        rows = [(planned[i][2].request.line_id, got[2], got[3], (got[0], got[1])) for i, got, _ in items]
+        for group in pages.groups(rows):
+            act = pages.place(key, group, action_name=f"{keys.PREFIX}{group[0][0]} … ({char})")
+            for lid, *_ in group:
+                i, got, life = at[str(lid)]
+                o, r, p, c = planned[i]
+                run_line(run, p)
+                out[i] = line._write(scene, o, p, r, c, run.before_write(o, p), packed=(act, (got[0], got[1]), life))
+    if run is not None:
+        run.failed_line = None
+    return out
+
+
+def run_line(run, p) -> None:
+    if run is not None:
+        run.failed_line = p.request.line_id
