@@ -1,18 +1,23 @@
 """Idle life that follows the speech: blinks, brows, head motion (no bpy).
 
-    life(analysis, fps=24, start_frame=1, seed=0, audio=None, frames=None) -> {"channels", "events", "source"}
+    life(analysis, fps=24, start_frame=1, seed=0, audio=None, frames=None, channels=None)
+        -> {"channels", "events", "source", "seed"}
+    life_many(analyses, fps=24, start_frames=1, seeds=0, channels=None) -> [life(...) for each analysis]
     add_life(animation, analysis, seed=0, audio=None) -> the animation with the life channels added
 
 Channels: AU45_Blink, AU1_InnerBrowRaiser, AU2_OuterBrowRaiser, AU4_BrowLowerer in [0, 1]; Head_Pitch, Head_Yaw,
 Head_Roll in radians (Blender rotations of a head looking along -Y: pitch + = chin down, yaw + = toward the
 character's left, roll about the view axis; the same convention as the bundled face's LafalRig). The prosody comes from the recording or guide voice when the
 analysis names one (``audio``), otherwise from the text (stress, phrase position, "?"). Same seed → same output.
+``channels``: only these channels are computed and returned (a face without a head control needs no head
+channels); the others' keys and the events are the same as with all seven.
 Parameters: data/life.tsv; word cues: data/life_cues.tsv.
 """
 from __future__ import annotations
 
 import math
 import os
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -20,10 +25,12 @@ from ..coart import keys as keymod
 from ..errors import LafalInputError
 from . import blinks, brows, head, phrasing, prosody
 
-__all__ = ["life", "add_life", "LIFE_CHANNELS", "prosody_of"]
+__all__ = ["life", "life_many", "add_life", "LIFE_CHANNELS", "HEAD_CHANNELS", "prosody_of"]
 
 LIFE_CHANNELS = ("AU45_Blink", "AU1_InnerBrowRaiser", "AU2_OuterBrowRaiser", "AU4_BrowLowerer",
                  "Head_Pitch", "Head_Yaw", "Head_Roll")
+HEAD_CHANNELS = LIFE_CHANNELS[4:]
+BROW_CHANNELS = LIFE_CHANNELS[1:4]
 TOLERANCE = {"Head_Pitch": 0.002, "Head_Yaw": 0.002, "Head_Roll": 0.002}   # radians; the others 0.01
 
 
@@ -42,8 +49,30 @@ def _seed(seed) -> int:
     return int(seed)
 
 
-def life(analysis: dict, fps: float = 24.0, start_frame: int = 1, seed: int = 0, audio=None,
-         frames: tuple | None = None, pro: prosody.Prosody | None = None) -> dict:
+def _wanted(channels) -> tuple:
+    if channels is None:
+        return LIFE_CHANNELS
+    want = set(channels) if not isinstance(channels, str) else {channels}
+    unknown = sorted(str(c) for c in want - set(LIFE_CHANNELS))
+    if unknown:
+        raise LafalInputError(f"Unknown life channel {unknown[0]!r}: the life channels are {', '.join(LIFE_CHANNELS)}.")
+    return tuple(n for n in LIFE_CHANNELS if n in want)
+
+
+@dataclass
+class _Line:
+    """One line between planning (Python, per line) and the parts done for many lines at once."""
+    fr: np.ndarray
+    t: np.ndarray
+    pro: prosody.Prosody
+    rng: np.random.Generator
+    blinks: list
+    moves: list
+    per: dict
+    out: dict
+
+
+def _plan(analysis: dict, fps, start_frame, seed, audio, frames, pro, names: tuple) -> _Line:
     rng = np.random.default_rng(_seed(seed))
     if not analysis.get("words"):
         raise LafalInputError("The timings have no words to bring to life.")
@@ -57,22 +86,87 @@ def life(analysis: dict, fps: float = 24.0, start_frame: int = 1, seed: int = 0,
     pauses = [(float(p["start"]), float(p["end"])) for p in analysis.get("pauses", [])]
     bil = [iv for s in syls for iv in s.bilabial]
     bl = blinks.plan(duration, pauses, phrasing.phrase_starts(syls), bil, rng)
-    pitch, loud, _ = prosody.syllable_features(pro, syls)
-    moves = brows.plan(syls, brows.prominence(pitch, loud), pro.source == "text")
-    per = {"AU45_Blink": blinks.curve(bl, t), **brows.curves(moves, t), **head.curves(pro, t, rng)}
+    text_only = pro.source == "text"
+    prom = None                       # brows.plan reads the syllables' prominence for a voice only
+    if not text_only:
+        pitch, loud, _ = prosody.syllable_features(pro, syls)
+        prom = brows.prominence(pitch, loud)
+    moves = brows.plan(syls, prom, text_only)
+    per = {}
+    if "AU45_Blink" in names:
+        per["AU45_Blink"] = blinks.curve(bl, t)
+    if any(n in names for n in BROW_CHANNELS):
+        per.update(brows.curves(moves, t))
+    out = {"source": pro.source,
+           "events": {"blinks": [{"start_frame": round(start_frame + b.start * fps, 3),
+                                  "end_frame": round(start_frame + (b.start + b.duration) * fps, 3),
+                                  "at_pause": b.at_pause} for b in bl],
+                      "brows": [{"start_frame": round(start_frame + m.start * fps, 3),
+                                 "end_frame": round(start_frame + m.end * fps, 3),
+                                 "amount": round(m.amount, 3), "channel": m.channel, "why": m.why} for m in moves]},
+           "seed": int(seed)}
+    return _Line(fr, t, pro, rng, bl, moves, per, out)
 
-    # all seven channels in one simplification, each with its own tolerance (one call per channel cost ~x1.8)
-    y = np.round(np.stack([per[name] for name in LIFE_CHANNELS], axis=1), keymod.DECIMALS)
-    ks = keymod.all_channel_keys(fr, y, np.zeros(y.shape, bool), [TOLERANCE.get(n, 0.01) for n in LIFE_CHANNELS])
-    channels = dict(zip(LIFE_CHANNELS, ks))
-    return {"channels": channels, "source": pro.source,
-            "events": {"blinks": [{"start_frame": round(start_frame + b.start * fps, 3),
-                                   "end_frame": round(start_frame + (b.start + b.duration) * fps, 3),
-                                   "at_pause": b.at_pause} for b in bl],
-                       "brows": [{"start_frame": round(start_frame + m.start * fps, 3),
-                                  "end_frame": round(start_frame + m.end * fps, 3),
-                                  "amount": round(m.amount, 3), "channel": m.channel, "why": m.why} for m in moves]},
-            "seed": int(seed)}
+
+def _finish(lines: list, names: tuple) -> list[dict]:
+    """The head curves of all lines at once, then the keys: lines of the same frame count in one simplification
+    (each channel is simplified on its own, so the keys are those of one call per line)."""
+    if any(n in names for n in HEAD_CHANNELS):
+        for ln, hc in zip(lines, head.curves_many([(ln.pro, ln.t, ln.rng) for ln in lines])):
+            ln.per.update(hc)
+    if not names:
+        return [{"channels": {}, **ln.out} for ln in lines]
+    tol = [TOLERANCE.get(n, 0.01) for n in names]
+    ys = [np.round(np.stack([ln.per[n] for n in names], axis=1), keymod.DECIMALS) for ln in lines]
+    ks: list = [None] * len(lines)
+    groups: dict[int, list[int]] = {}
+    # the lead-in shortcut looks at whole rows (all channels of a call): only lines too short for it are pooled
+    lead_in = getattr(keymod, "LEAD_IN", 0)
+    for i, ln in enumerate(lines):
+        n = len(ln.fr)
+        if len(lines) > 1 and 0 < n < lead_in:
+            groups.setdefault(n, []).append(i)
+        else:
+            ks[i] = keymod.all_channel_keys(ln.fr, ys[i], np.zeros(ys[i].shape, bool), tol)
+    c = len(names)
+    for n, idx in groups.items():
+        if len(idx) == 1:
+            i = idx[0]
+            ks[i] = keymod.all_channel_keys(lines[i].fr, ys[i], np.zeros(ys[i].shape, bool), tol)
+            continue
+        y = np.concatenate([ys[i] for i in idx], axis=1)
+        pooled = keymod.all_channel_keys(np.arange(n), y, np.zeros(y.shape, bool), tol * len(idx))
+        for k, i in enumerate(idx):
+            off = float(lines[i].fr[0])      # keys at frame positions 0..n-1: moved to the line's own frames
+            ks[i] = [[[f + off, v] for f, v in ch] for ch in pooled[k * c:(k + 1) * c]] if off else \
+                pooled[k * c:(k + 1) * c]
+    return [{"channels": dict(zip(names, k)), **ln.out} for ln, k in zip(lines, ks)]
+
+
+def life(analysis: dict, fps: float = 24.0, start_frame: int = 1, seed: int = 0, audio=None,
+         frames: tuple | None = None, pro: prosody.Prosody | None = None, channels=None) -> dict:
+    names = _wanted(channels)
+    return _finish([_plan(analysis, fps, start_frame, seed, audio, frames, pro, names)], names)[0]
+
+
+def _each(value, n: int, what: str) -> list:
+    if isinstance(value, (list, tuple)):
+        if len(value) != n:
+            raise LafalInputError(f"life_many: {len(value)} {what} for {n} lines.")
+        return list(value)
+    return [value] * n
+
+
+def life_many(analyses, fps=24.0, start_frames=1, seeds=0, channels=None) -> list[dict]:
+    """[life(a, fps=f, start_frame=s, seed=d, channels=channels) for each line], the same dicts, computed
+    together (the head filter and the key simplification for all lines at once: several times faster per line).
+    ``fps``, ``start_frames``, ``seeds``: one value for all lines or a list with one per line."""
+    analyses = list(analyses)
+    n = len(analyses)
+    names = _wanted(channels)
+    fps, starts, seeds = _each(fps, n, "fps"), _each(start_frames, n, "start frames"), _each(seeds, n, "seeds")
+    lines = [_plan(a, f, s, d, None, None, None, names) for a, f, s, d in zip(analyses, fps, starts, seeds)]
+    return _finish(lines, names) if lines else []
 
 
 def add_life(animation: dict, analysis: dict, seed: int = 0, audio=None) -> dict:

@@ -1,7 +1,10 @@
 """Head motion that follows the prosody: the head rises with the pitch (Head_Pitch goes negative: chin up), tilts
 with the loudness (Head_Roll), and drifts slowly from side to side (Head_Yaw, seeded); all through a zero-phase
 inertia filter and back to rest in long silences. Radians, as Blender rotations of a head looking along -Y:
-pitch about X (+ = chin down, a nod), yaw about Z (+ = turns to the character's left, +X), roll about Y."""
+pitch about X (+ = chin down, a nod), yaw about Z (+ = turns to the character's left, +X), roll about Y.
+
+``curves_many`` computes many lines' curves at once (life_many): the filter then runs over all their series
+together, one numpy step per sample index, with the same IEEE double operations per element as the scalar loop."""
 from __future__ import annotations
 
 import numpy as np
@@ -9,27 +12,76 @@ import numpy as np
 from .params import params
 from .prosody import Prosody
 
+MANY = 16   # series from which the filter runs as numpy columns (below, Python floats are faster)
+
+
+def _alpha(dt: float, tau: float):
+    return 1.0 - np.exp(-dt / max(tau, 1e-6))
+
 
 def smooth(x: np.ndarray, dt: float, tau: float) -> np.ndarray:
     """Forward-backward first-order low-pass (no lag)."""
-    if len(x) == 0:
-        return x
-    a = 1.0 - np.exp(-dt / max(tau, 1e-6))
-    if x.dtype != np.float64:
-        return _smooth_array(x, a)
+    return smooth_many([x], [_alpha(dt, tau)])[0]
+
+
+def _smooth_floats(x: list, a: float) -> list:
     # the same IEEE double operations in Python floats (indexing numpy scalars was ~5x slower)
-    a = float(a)
+    acc = x[0]
     out = []
-    acc = 0.0
-    for i, v in enumerate(x.tolist()):
-        if not i:
-            acc = v
+    put = out.append
+    for v in x:
         acc += a * (v - acc)
-        out.append(acc)
-    for k in range(len(out) - 1, -1, -1):
-        acc += a * (out[k] - acc)
-        out[k] = acc
-    return np.array(out)
+        put(acc)
+    back = []
+    put = back.append
+    for v in reversed(out):
+        acc += a * (v - acc)
+        put(acc)
+    back.reverse()
+    return back
+
+
+def _smooth_columns(xs: list, alphas: list) -> list:
+    """The filter of many float64 series at once: the series as columns sorted by length (longest first), so the
+    series still running at sample k are a prefix of the columns; each step is the scalar loop's step on them."""
+    n = np.array([len(x) for x in xs])
+    order = np.argsort(-n, kind="stable")
+    ns = n[order]
+    w_at = np.searchsorted(-ns, -np.arange(ns[0]), side="left").tolist()   # series longer than k, per k
+    y = np.zeros((int(ns[0]), len(xs)))
+    for c, j in enumerate(order.tolist()):
+        y[:n[j], c] = xs[j]
+    a = np.array([float(alphas[j]) for j in order.tolist()])
+    acc = y[0].copy()
+    for k, w in enumerate(w_at):
+        run = acc[:w]
+        run += a[:w] * (y[k, :w] - run)
+        y[k, :w] = run
+    for k in range(len(w_at) - 1, -1, -1):
+        w = w_at[k]
+        run = acc[:w]
+        run += a[:w] * (y[k, :w] - run)
+        y[k, :w] = run
+    out = [None] * len(xs)
+    for c, j in enumerate(order.tolist()):
+        out[j] = y[:n[j], c].copy()
+    return out
+
+
+def smooth_many(xs: list, alphas: list) -> list:
+    """[smooth(x) for x in xs] with each series' filter coefficient a = 1 - exp(-dt / tau), bit for bit."""
+    out = list(xs)
+    cols = [j for j, x in enumerate(xs) if len(x) and x.dtype == np.float64]
+    for j, x in enumerate(xs):
+        if len(x) and x.dtype != np.float64:
+            out[j] = _smooth_array(x, alphas[j])
+    if len(cols) >= MANY:
+        for j, y in zip(cols, _smooth_columns([xs[j] for j in cols], [alphas[j] for j in cols])):
+            out[j] = y
+    else:
+        for j in cols:
+            out[j] = np.array(_smooth_floats(xs[j].tolist(), float(alphas[j])))
+    return out
 
 
 def _smooth_array(x: np.ndarray, a) -> np.ndarray:
@@ -53,27 +105,43 @@ def _z(x: np.ndarray, mask: np.ndarray) -> np.ndarray:
 
 
 def curves(pro: Prosody, times: np.ndarray, rng: np.random.Generator) -> dict[str, np.ndarray]:
+    return curves_many([(pro, times, rng)])[0]
+
+
+def curves_many(items: list) -> list[dict[str, np.ndarray]]:
+    """[curves(pro, times, rng) for pro, times, rng in items]."""
     p = params()
-    dt = float(pro.times[1] - pro.times[0]) if len(pro.times) > 1 else 0.01
-    speaking = pro.energy_db > (np.max(pro.energy_db) - 30.0) if len(pro.energy_db) else np.zeros(0, bool)
-    # "speaking" with the short gaps between words closed: the head stays up through a word boundary
-    active = smooth(speaking.astype(float), dt, 0.25) > 0.2
-    pitch = np.clip(_z(pro.pitch_filled(), pro.voiced) if pro.voiced.any() else np.zeros(len(pro.times)), -2.5, 2.5)
-    loud = np.clip(_z(pro.energy_db, speaking), -2.5, 2.5)
-    env = smooth(active.astype(float), dt, 0.3)
-    # ease in from rest at the line's start and back to rest at its end (no pop between lines)
-    span = pro.times[-1] if len(pro.times) else 0.0
-    env = env * np.clip(pro.times / 0.4, 0, 1) * np.clip((span - pro.times) / 0.4, 0, 1)
     tau = p["head_smooth"]
-    hp = -smooth(pitch * active, dt, tau) * env * p["head_pitch"]   # higher pitch: chin up
-    hr = smooth(loud * active, dt, 2 * tau) * env * p["head_roll"]
-    # yaw: two slow sinusoids with seeded phases and rates around head_yaw_hz
-    f1, f2 = p["head_yaw_hz"] * rng.uniform(0.7, 1.3, size=2) * np.array([1.0, 2.1])
-    ph1, ph2 = rng.uniform(0, 2 * np.pi, size=2)
-    yaw = p["head_yaw"] * (0.75 * np.sin(2 * np.pi * f1 * pro.times + ph1) + 0.25 * np.sin(2 * np.pi * f2 * pro.times + ph2))
-    hy = yaw * env
+    dts, speaking = [], []
+    for pro, _, _ in items:
+        dts.append(float(pro.times[1] - pro.times[0]) if len(pro.times) > 1 else 0.01)
+        speaking.append(pro.energy_db > (np.max(pro.energy_db) - 30.0) if len(pro.energy_db) else np.zeros(0, bool))
+    # "speaking" with the short gaps between words closed: the head stays up through a word boundary
+    held = smooth_many([s.astype(float) for s in speaking], [_alpha(dt, 0.25) for dt in dts])
+    series, alphas, act = [], [], []
+    for (pro, _, _), dt, sp, h in zip(items, dts, speaking, held):
+        active = h > 0.2
+        pitch = np.clip(_z(pro.pitch_filled(), pro.voiced) if pro.voiced.any() else np.zeros(len(pro.times)),
+                        -2.5, 2.5)
+        loud = np.clip(_z(pro.energy_db, sp), -2.5, 2.5)
+        series += [active.astype(float), pitch * active, loud * active]
+        alphas += [_alpha(dt, 0.3), _alpha(dt, tau), _alpha(dt, 2 * tau)]
+    sm = smooth_many(series, alphas)
     lim = p["head_limit"]
-    out = {}
-    for name, y in (("Head_Pitch", hp), ("Head_Yaw", hy), ("Head_Roll", hr)):
-        out[name] = np.clip(np.interp(times, pro.times, y, left=0.0, right=0.0), -lim, lim)
+    out = []
+    for k, (pro, times, rng) in enumerate(items):
+        env, sp, sl = sm[3 * k:3 * k + 3]
+        # ease in from rest at the line's start and back to rest at its end (no pop between lines)
+        span = pro.times[-1] if len(pro.times) else 0.0
+        env = env * np.clip(pro.times / 0.4, 0, 1) * np.clip((span - pro.times) / 0.4, 0, 1)
+        hp = -sp * env * p["head_pitch"]   # higher pitch: chin up
+        hr = sl * env * p["head_roll"]
+        # yaw: two slow sinusoids with seeded phases and rates around head_yaw_hz
+        f1, f2 = p["head_yaw_hz"] * rng.uniform(0.7, 1.3, size=2) * np.array([1.0, 2.1])
+        ph1, ph2 = rng.uniform(0, 2 * np.pi, size=2)
+        yaw = p["head_yaw"] * (0.75 * np.sin(2 * np.pi * f1 * pro.times + ph1)
+                               + 0.25 * np.sin(2 * np.pi * f2 * pro.times + ph2))
+        hy = yaw * env
+        out.append({name: np.clip(np.interp(times, pro.times, y, left=0.0, right=0.0), -lim, lim)
+                    for name, y in (("Head_Pitch", hp), ("Head_Yaw", hy), ("Head_Roll", hr))})
     return out
