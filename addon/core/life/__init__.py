@@ -23,6 +23,7 @@ import numpy as np
 
 from ..coart import keys as keymod
 from ..errors import LafalInputError
+from ..gcpause import no_gc
 from . import blinks, brows, head, phrasing, prosody
 
 __all__ = ["life", "life_many", "add_life", "LIFE_CHANNELS", "HEAD_CHANNELS", "prosody_of"]
@@ -138,8 +139,8 @@ def _finish(lines: list, names: tuple) -> list[dict]:
         pooled = keymod.all_channel_keys(np.arange(n), y, np.zeros(y.shape, bool), tol * len(idx))
         for k, i in enumerate(idx):
             off = float(lines[i].fr[0])      # keys at frame positions 0..n-1: moved to the line's own frames
-            ks[i] = [[[f + off, v] for f, v in ch] for ch in pooled[k * c:(k + 1) * c]] if off else \
-                pooled[k * c:(k + 1) * c]
+            row = pooled[k * c:(k + 1) * c]
+            ks[i] = [[[f + off, v] for f, v in ch] for ch in row] if off else row
     return [{"channels": dict(zip(names, k)), **ln.out} for ln, k in zip(lines, ks)]
 
 
@@ -165,8 +166,9 @@ def life_many(analyses, fps=24.0, start_frames=1, seeds=0, channels=None) -> lis
     n = len(analyses)
     names = _wanted(channels)
     fps, starts, seeds = _each(fps, n, "fps"), _each(start_frames, n, "start frames"), _each(seeds, n, "seeds")
-    lines = [_plan(a, f, s, d, None, None, None, names) for a, f, s, d in zip(analyses, fps, starts, seeds)]
-    return _finish(lines, names) if lines else []
+    with no_gc():   # thousands of lines' syllables and keys alive at once (see core/gcpause.py)
+        lines = [_plan(a, f, s, d, None, None, None, names) for a, f, s, d in zip(analyses, fps, starts, seeds)]
+        return _finish(lines, names) if lines else []
 
 
 def add_life(animation: dict, analysis: dict, seed: int = 0, audio=None) -> dict:

@@ -12,6 +12,8 @@ from dataclasses import dataclass
 from .params import cues
 
 BOUNDARY = ",.;:!?…"
+VOWELS = ("a", "e", "E", "i", "o", "u", "au", "ai", "oi")   # tuples: "in" compares with ==, as before
+LIPS = ("p", "b", "m")
 
 
 @dataclass
@@ -84,19 +86,20 @@ def syllables(analysis: dict) -> list[Syl]:
     for k, w in enumerate(words):
         syls = w["syllables"]
         si = stressed_index(syls)
+        ph_k = phrase_of[k]
+        mark, word_cue, last = phrase_mark[ph_k], cue.get(w["text"].lower(), ""), last_word[ph_k] == k
         for j, s in enumerate(syls):
             ph = s.get("phonemes", [])
-            nuc = [(q["start"], q["end"]) for q in ph if q["symbol"] in ("a", "e", "E", "i", "o", "u", "au", "ai", "oi")]
-            out.append(Syl(word=k, start=float(s["start"]), end=float(s["end"]),
-                           vowel=nuc[0] if nuc else (float(s["start"]), float(s["end"])),
-                           stressed=j == si, phrase=phrase_of[k],
-                           first_in_phrase=False, last_in_phrase=False,
-                           nuclear=(j == si and last_word[phrase_of[k]] == k),
-                           mark=phrase_mark[phrase_of[k]], cue=cue.get(w["text"].lower(), ""),
-                           bilabial=[(q["start"], q["end"]) for q in ph if q["symbol"] in ("p", "b", "m")]))
-    for i, s in enumerate(out):
-        s.first_in_phrase = i == 0 or out[i - 1].phrase != s.phrase
-        s.last_in_phrase = i == len(out) - 1 or out[i + 1].phrase != s.phrase
+            nuc = [(q["start"], q["end"]) for q in ph if q["symbol"] in VOWELS]
+            start, end = float(s["start"]), float(s["end"])
+            out.append(Syl(k, start, end, nuc[0] if nuc else (start, end), j == si, ph_k, False, False,
+                           j == si and last, mark, word_cue, [(q["start"], q["end"]) for q in ph if q["symbol"] in LIPS]))
+    for i in range(1, len(out)):
+        a, b = out[i - 1], out[i]
+        if a.phrase != b.phrase:
+            a.last_in_phrase = b.first_in_phrase = True
+    if out:
+        out[0].first_in_phrase = out[-1].last_in_phrase = True
     return out
 
 

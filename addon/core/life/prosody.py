@@ -138,22 +138,56 @@ def from_syllables(syls, duration: float, hop_s: float = HOP_S) -> Prosody:
     times = np.arange(0.0, max(duration, hop_s) + hop_s, hop_s)
     st = np.full(len(times), np.nan)
     en = np.full(len(times), -60.0)
-    by_phrase: dict[int, list] = {}
-    for s in syls:
-        by_phrase.setdefault(s.phrase, []).append(s)
-    for ph in by_phrase.values():
-        a, b = ph[0].start, ph[-1].end
-        for s in ph:
-            m = slice(*np.searchsorted(times, [s.start, s.end], side="left"))
-            pos = (times[m] - a) / max(b - a, 1e-6)
-            pitch = 1.0 - 2.0 * pos                      # declination: +1 .. -1 st over the phrase
-            pitch = pitch + (2.0 if s.stressed else 0.0) + (1.0 if s.nuclear else 0.0)
-            if s.last_in_phrase:
-                pitch = pitch + (4.0 if s.mark == "?" else -1.5)
-            st[m] = pitch
-            en[m] = -20.0 + (3.0 if s.stressed else 0.0) - (3.0 if s.last_in_phrase and s.mark != "?" else 0.0)
+    if not _contour_at_once(syls, times, st, en):
+        by_phrase: dict[int, list] = {}
+        for s in syls:
+            by_phrase.setdefault(s.phrase, []).append(s)
+        for ph in by_phrase.values():
+            a, b = ph[0].start, ph[-1].end
+            for s in ph:
+                m = slice(*np.searchsorted(times, [s.start, s.end], side="left"))
+                pos = (times[m] - a) / max(b - a, 1e-6)
+                pitch = 1.0 - 2.0 * pos                      # declination: +1 .. -1 st over the phrase
+                pitch = pitch + (2.0 if s.stressed else 0.0) + (1.0 if s.nuclear else 0.0)
+                if s.last_in_phrase:
+                    pitch = pitch + (4.0 if s.mark == "?" else -1.5)
+                st[m] = pitch
+                en[m] = -20.0 + (3.0 if s.stressed else 0.0) - (3.0 if s.last_in_phrase and s.mark != "?" else 0.0)
     f0 = 150.0 * 2.0 ** (st / 12.0)
     return Prosody(times, f0, en, "text")
+
+
+def _contour_at_once(syls, times, st, en) -> bool:
+    """from_syllables' loop over the syllables as a few array operations on all their frames at once, the same
+    float operations per frame (an added 0.0 for a syllable the loop leaves alone changes nothing: no value here
+    is -0.0). Only when the loop's writes cannot overlap (phrases in order, syllable frame ranges in order and
+    disjoint, as phrasing.syllables gives); returns False (nothing written) otherwise."""
+    if not syls:
+        return True
+    ph = [s.phrase for s in syls]
+    if any(b < a for a, b in zip(ph, ph[1:])):
+        return False
+    first, last = {}, {}
+    for s in syls:
+        first.setdefault(s.phrase, s.start)
+        last[s.phrase] = s.end
+    i, j = np.searchsorted(times, np.array([[s.start, s.end] for s in syls]).T, side="left")
+    n = np.maximum(j - i, 0)
+    if (i[1:] < np.maximum(j, i)[:-1]).any():
+        return False
+    who = np.repeat(np.arange(len(syls)), n)
+    at = np.arange(int(n.sum())) + np.repeat(i - (np.cumsum(n) - n), n)    # the frames of each syllable's range
+    a = np.array([first[s.phrase] for s in syls])
+    span = np.array([max(last[s.phrase] - first[s.phrase], 1e-6) for s in syls])
+    stress = np.array([2.0 if s.stressed else 0.0 for s in syls])
+    nuclear = np.array([1.0 if s.nuclear else 0.0 for s in syls])
+    end = np.array([(4.0 if s.mark == "?" else -1.5) if s.last_in_phrase else 0.0 for s in syls])
+    pos = (times[at] - a[who]) / span[who]
+    pitch = 1.0 - 2.0 * pos
+    st[at] = pitch + stress[who] + nuclear[who] + end[who]
+    en[at] = np.array([-20.0 + (3.0 if s.stressed else 0.0) - (3.0 if s.last_in_phrase and s.mark != "?" else 0.0)
+                       for s in syls])[who]
+    return True
 
 
 def syllable_features(pro: Prosody, syls) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
