@@ -43,136 +43,21 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-import math
 
 import numpy as np
 
 from ..errors import LafalInputError
 from ..gcpause import no_gc
 from .. import phonemes
-from . import constraints, dominance, hold, keys, leadin, segments, targets, timings
+from . import constraints, dominance, keys, leadin, segments, targets, timings
+from .animation import (FRAME_BLOCK, VERSION, Pending, _animate, _check_start, _frame_list, _num, _scaled, animate,
+                        animate_many, begin, finish_many, run_passes)
+from .chunks import _Chunks, _widest_window
 from .controls import Controls, check_fps, make_controls
 from .frames import FrameContext
 from .report import format_report, report
 
-__all__ = ["animate", "animation_parts", "report", "format_report", "Controls", "make_controls", "run_passes"]
-
-
-def _check_start(start_frame) -> int:
-    if isinstance(start_frame, bool) or not isinstance(start_frame, (int, float)) \
-            or not math.isfinite(start_frame) or float(start_frame) != int(start_frame):
-        raise LafalInputError(f"The start frame must be a whole number, not {start_frame!r}.")
-    return int(start_frame)
-
-
-@functools.lru_cache(maxsize=4096)
-def _scaled(unit: str, controls: Controls) -> np.ndarray:
-    """A phoneme's target after the controls (cached across calls: a batch of lines shares its controls)."""
-    out = targets.scale(targets.phoneme_target(unit), controls)
-    out.setflags(write=False)
-    return out
-
-
-def run_passes(analysis: dict, fps: float, start_frame: int, controls: Controls, keep_blended: bool = True, *,
-               gains: dict | None = None) -> dict:
-    """All passes; returns the intermediate results (for tests and the report; "blended", the values before the
-    constraints, is None unless ``keep_blended``). ``gains``: strength.syllable_gains(...) (F, issue 13)."""
-    timed = timings.read(analysis)
-    plan = segments.plan(timed, total=timings.duration(analysis, timed), controls=controls, fps=fps,
-                         long_pauses=timings.long_pauses(analysis))
-    ctx = FrameContext.covering(plan.end_time, fps, start_frame)
-    scaled = functools.partial(_scaled, controls=controls)
-    if gains is None and not keep_blended:   # a long silent lead-in is not computed (coart/leadin.py, S)
-        margin = _Chunks(timed, plan, ctx, controls, 0).margin
-        g = leadin.gap(plan, ctx, controls, margin)
-        if g is not None:
-            def run(sub):
-                v, w = dominance.blend(plan.segments, ctx=sub, controls=controls, target_of=scaled)
-                return v, w, constraints.apply(v, w, ctx=sub, timed=timed, plan=plan, controls=controls,
-                                               target_of=scaled)
-            values, cls_w, mandatory, closure_frames = leadin.passes(ctx, g, margin, run)
-            return {"timed": timed, "plan": plan, "context": ctx, "frames": ctx.frames, "values": values,
-                    "blended": None, "class_weights": cls_w, "mandatory": mandatory,
-                    "closure_frames": closure_frames}
-    values, cls_w = dominance.blend(plan.segments, ctx=ctx, controls=controls, target_of=scaled)
-    if gains is not None:   # strength from the voice: before the constraints, which re-impose closures and clamp
-        from .strength import frame_gains
-        values *= frame_gains(gains, ctx, targets.channels(), controls.anticipation)
-    blended = values.copy() if keep_blended else None
-    fixed = constraints.apply(values, cls_w, ctx=ctx, timed=timed, plan=plan, controls=controls, target_of=scaled)
-    return {"timed": timed, "plan": plan, "context": ctx, "frames": ctx.frames, "values": values,
-            "blended": blended, "class_weights": cls_w, "mandatory": fixed.mandatory,
-            "closure_frames": fixed.closure_frames}
-
-
-# The ANIMATION JSON's "version": bumped when the format changes incompatibly (docs/ARCHITECTURE.md).
-VERSION = 1
-
-FRAME_BLOCK = 1 << 15  # frames converted to Python lists at a time (bounds the temporaries)
-
-
-def _frame_list(frames: np.ndarray, cls_w: np.ndarray) -> list[dict]:
-    """[{"frame", "weights": ten class weights rounded to 3 decimals}], built a block at a time with shared float
-    objects (the same values as np.round(cls_w, 3).tolist(), at a fraction of the memory)."""
-    out: list[dict] = []
-    n_c = cls_w.shape[1]
-    for a in range(0, len(frames), FRAME_BLOCK):
-        flat = keys.rounded_floats(cls_w[a:a + FRAME_BLOCK].ravel(), 3, 1000)
-        out.extend({"frame": f, "weights": flat[k:k + n_c]}
-                   for f, k in zip(frames[a:a + FRAME_BLOCK].tolist(), range(0, len(flat), n_c)))
-    return out
-
-
-def _num(x: float):
-    return int(x) if float(x).is_integer() else x
-
-
-def animate(analysis: dict, fps: float = 24.0, start_frame: int = 1, frames: str = "weights", *,
-            gains: dict | None = None, **controls) -> dict:
-    """ANIMATION JSON for an ANALYSIS dict (docs/ARCHITECTURE.md). Controls: see coart.controls.Controls.
-    ``frames="none"`` leaves the per-frame class weights out ("frames": []): most of the size of a long clip."""
-    if frames not in ("weights", "none"):
-        raise LafalInputError(f"frames must be 'weights' or 'none', not {frames!r}.")
-    fps = check_fps(fps)
-    start_frame = _check_start(start_frame)
-    c = make_controls(**controls)
-    with no_gc():  # building ~10^6 small lists for an hour of dialogue (see core/gcpause.py)
-        return _animate(analysis, fps, start_frame, c, frames == "weights", gains)
-
-
-def _animate(analysis: dict, fps: float, start_frame: int, c: Controls, weights: bool = True,
-             gains: dict | None = None) -> dict:
-    r = run_passes(analysis, fps, start_frame, c, keep_blended=False, gains=gains)
-    # each part of the result is built from what it needs, which is then let go: a long clip's per-segment
-    # objects and per-frame arrays do not stay alive next to the lists of the result (the peak is the result)
-    timed, plan = r.pop("timed"), r.pop("plan")
-    dip = plan.diphones
-    # sound time -> frame, once per distinct time (phoneme boundaries repeat as diphone boundaries)
-    times = {t for p in timed for t in (p.start, p.end)} | {t for d in dip for t in (d.start, d.end)} \
-        | {t for g in plan.gaps for t in (g.start, g.end)}
-    fr = {t: round(start_frame + t * fps, 3) for t in times}
-    del times
-    phon = [{"symbol": p.symbol, "viseme": int(p.viseme), "start_frame": fr[p.start], "end_frame": fr[p.end]}
-            for p in timed]
-    diphones = [{"from": d.first, "to": d.second, "start_frame": fr[d.start], "end_frame": fr[d.end]} for d in dip]
-    merged = [timed[i].symbol + f"@{fr[timed[i].start]}" for i in plan.merged]
-    pauses = [{"start_frame": fr[g.start], "end_frame": fr[g.end], "rest": g.rests} for g in plan.gaps]
-    del timed, plan, dip, fr
-    frames = r["frames"]
-    cls_w = r.pop("class_weights")
-    frame_list = _frame_list(frames, cls_w) if weights else []
-    del cls_w
-    channels = dict(zip(targets.channels(), keys.all_channel_keys(frames, r.pop("values"), r.pop("mandatory"),
-                                                                 c.tolerance)))
-    return {
-        "version": VERSION, "fps": _num(fps), "start_frame": start_frame, "channels": channels, "phonemes": phon,
-        "frames": frame_list,
-        # extras (consumers ignore what they don't know)
-        "diphones": diphones,
-        "controls": c.as_dict(),
-        "merged": merged,
-        "pauses": pauses,   # pauses between phonemes and whether they relax to rest (the report reads them)
-    }
+__all__ = ["animate", "animate_many", "begin", "finish_many", "Pending", "animation_parts", "report", "format_report", "Controls", "make_controls", "run_passes"]
 
 
 # --- the same document for a writer that encodes it a piece at a time (CLI `animate --json`, issue 9.12) -------
@@ -236,91 +121,6 @@ def _rounded_passes(timed, plan, ctx: FrameContext, c: Controls, weights: bool, 
         del values, cls_w, fixed
     return store, mandatory, w_store
 
-
-class _Chunks:
-    """The chunks of frames the per-frame passes run on: (sub FrameContext, segments, timed phonemes, long pauses,
-    rows of the chunk's arrays to keep). One chunk (the whole clip, as run_passes) unless the clip is longer than
-    ``chunk_frames`` and starts at frame >= 0.
-
-    Why a chunk's kept frames are exactly those of the whole clip: every step is local in frames.
-    * Dominance (pass 3) at a frame is a sum over the segments whose window reaches it, in segment order: the chunk
-      gets every segment within twice the widest window (REACH) of its frames, and dominance.blend sums them in
-      batches of dominance.CHUNK segments, so the chunk's list is led by inert segments (far outside the clip, one
-      of every unit of the clip first, so the channels it groups are the same) that put every real segment at
-      its index of the whole clip modulo dominance.CHUNK: the same batches, the same sums, bit for bit. Its window
-      rows are (seconds x fps + start) - first frame: exact for either first frame when start >= 0.
-    * Constraints (pass 4) per frame (pause gain, pulls on contact rows) are the same frame by frame; the closure
-      and vowel spans are computed from the phonemes around the chunk, with at least two p/b/m/f/v and CONTEXT
-      seconds beyond it on each side (a span depends on its neighbours and on the nearest closure before and
-      after it). What the chunk's edges change — the hold filter's padding (2 x (w-1) frames per filter, two
-      filters) and a vowel cut by the edge (its frames, widened by w) — stays within the margin computed on both
-      sides of the kept frames and dropped: 4(w-1) + 2w + the longest vowel + 8 frames.
-    tests/core/test_animate_memory.py checks chunked == unchunked on texts with and without pauses."""
-
-    CONTEXT = 2.0   # seconds of phonemes beyond a chunk's computed frames
-    REACH = 2.0     # ... of segments: times the widest dominance window, plus a second
-
-    def __init__(self, timed, plan, ctx: FrameContext, c: Controls, chunk_frames: int):
-        self.timed, self.plan, self.ctx, self.c = timed, plan, ctx, c
-        w = hold.frames_for(c.effective_min_hold, ctx.fps)
-        s_f = ctx.frame_of(np.array([p.start for p in timed]))
-        e_f = ctx.frame_of(np.array([p.end for p in timed]))
-        vowel = np.isin([p.symbol for p in timed], phonemes.VOWELS)
-        longest = int(math.ceil(float((e_f - s_f)[vowel].max()))) if vowel.any() else 0
-        self.margin = 4 * max(w - 1, 0) + 2 * w + longest + 8
-        self.size = max(int(chunk_frames), 4 * self.margin)
-        self.s_f, self.e_f = s_f, e_f
-        self.whole = ctx.count <= self.size + 2 * self.margin or ctx.start_frame < 0
-
-    def __iter__(self):
-        ctx, plan = self.ctx, self.plan
-        if self.whole:
-            yield ctx, plan.segments, self.timed, plan.pauses, slice(0, ctx.count)
-            return
-        segs = plan.segments
-        seg_end = np.maximum.accumulate(np.array([s.end for s in segs]))            # for searchsorted:
-        seg_start = np.minimum.accumulate(np.array([s.start for s in segs])[::-1])[::-1]   # both sorted
-        names = list(dict.fromkeys(s.unit for s in segs))
-        reach = self.REACH * _widest_window(names, self.c) + 1.0
-        far = (-1.0 - reach) * 10.0 - abs(ctx.last_frame - ctx.start_frame) / ctx.fps * 10.0
-        cons = np.flatnonzero(np.isin([int(p.viseme) for p in self.timed],
-                                      [int(v) for v in constraints.constrained_classes()]))
-        lead = self.c.anticipation
-        p_a = np.array([a - lead for a, _ in plan.pauses])
-        p_b = np.array([b - lead for _, b in plan.pauses])
-        fps, s0, first, end = ctx.fps, ctx.start_frame, ctx.first_frame, ctx.first_frame + ctx.count
-        ctx_f = self.CONTEXT * fps
-        for k0 in range(first, end, self.size):
-            k1 = min(k0 + self.size, end)
-            e0, e1 = max(k0 - self.margin, first), min(k1 + self.margin, end)
-            sub = FrameContext(fps, s0, e0, e1 - e0)
-            t0, t1 = (e0 - s0) / fps, (e1 - 1 - s0) / fps
-            i0 = int(np.searchsorted(seg_end, t0 - reach, side="left"))
-            i1 = int(np.searchsorted(seg_start, t1 + reach, side="right"))
-            n_pad = i0 % dominance.CHUNK
-            while n_pad < len(names):
-                n_pad += dominance.CHUNK
-            pads = [segments.Segment(far, far, names[k % len(names)], "rest", phonemes.Viseme.REST)
-                    for k in range(n_pad)]
-            j0 = int(np.searchsorted(self.e_f, e0 - ctx_f, side="left"))
-            j1 = int(np.searchsorted(self.s_f, e1 + ctx_f, side="right"))
-            k = int(np.searchsorted(cons, j0))          # two constrained phonemes before, two after
-            j0 = max(int(cons[k - 2]) - 2, 0) if k >= 2 else 0
-            k = int(np.searchsorted(cons, j1))
-            j1 = min(int(cons[k + 1]) + 3, len(self.timed)) if k + 1 < len(cons) else len(self.timed)
-            near = np.flatnonzero((p_b > t0 - 1.0) & (p_a < t1 + 1.0)).tolist()
-            yield sub, pads + segs[i0:i1], self.timed[j0:j1], [plan.pauses[q] for q in near], \
-                slice(k0 - e0, k1 - e0)
-
-
-def _widest_window(units, c: Controls) -> float:
-    """Seconds beyond its core a segment's dominance reaches at most (dominance.blend's window, any unit)."""
-    out = 0.0
-    for u in units:
-        P = dominance.params(u)
-        theta = np.minimum(P[1], P[2]).min() * c.theta_gain
-        out = max(out, float((math.log(1 / dominance.EPS) / theta) ** (1 / P[3].min())))
-    return out
 
 
 KEYS_TOGETHER = keys.BLOCK   # frames up to which all channels' keys are made in one call (tests lower it)

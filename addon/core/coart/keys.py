@@ -252,8 +252,15 @@ def simplify_all(y: np.ndarray, mandatory: np.ndarray, tolerance: float, x: np.n
     keep |= mandatory & ~inside
     keep = keep.ravel()
     tol = np.where(mandatory, EXACT, tolerance)  # constraint frames must come out exact
-    cv = _Curves(y, tol, x)
-    idx = keep.nonzero()[0]
+    idx = _greedy(_Curves(y, tol, x), keep.nonzero()[0])
+    keep = np.zeros(c * n, dtype=bool)
+    keep[idx] = True
+    return keep.reshape(c, n)
+
+
+def _greedy(cv: "_Curves", idx: np.ndarray) -> np.ndarray:
+    """simplify_all's greedy loop on the flat series ``cv`` from the sorted first keys ``idx``: the kept
+    positions (also coart/manykeys.py's, for many lines' channels end to end)."""
     keyed = cv.tangents(idx)
     t, sub, g = cv.samples(idx, np.arange(len(idx) - 1))
     err, ts = cv.errors(keyed, t, sub, g)
@@ -283,9 +290,7 @@ def simplify_all(y: np.ndarray, mandatory: np.ndarray, tolerance: float, x: np.n
         err, ts = cv.errors(keyed, t, sub, g)
     else:  # did not converge: keep every offending frame (always exact there)
         idx = np.union1d(idx, sub[err > ts])
-    keep = np.zeros(c * n, dtype=bool)
-    keep[idx] = True
-    return keep.reshape(c, n)
+    return idx
 
 
 def simplify(y: np.ndarray, mandatory: np.ndarray, tolerance: float) -> np.ndarray:
@@ -335,20 +340,25 @@ def all_channel_keys(frames: np.ndarray, values: np.ndarray, mandatory: np.ndarr
         live = np.flatnonzero(~const)
         if len(live):
             keep[live] = simplify_all(y[live], mand[:, cols[live]].T, tolerance[cols[live]], x)
-        codes = np.rint(y[keep] * 10.0 ** DECIMALS).astype(np.int64)   # what rounded_floats does, row by row
-        if len(codes) and (codes.min() < 0 or codes.max() > top):       # outside the table: plain floats
-            for row, kp, j in zip(y, keep, cols.tolist()):
-                idx = np.flatnonzero(kp)
-                out[j] = list(map(list, zip(map(fr_obj.__getitem__, idx.tolist()),
-                                            rounded_floats(row[idx], DECIMALS, top))))
-            continue
-        # all the block's keys at once: [frame, value] pairs in row order, then cut per channel
-        pairs = list(map(list, zip(map(fr_obj.__getitem__, keep.nonzero()[1].tolist()),
-                                   map(float_table(DECIMALS, top).__getitem__, codes.tolist()))))
-        ends = keep.sum(axis=1).cumsum().tolist()
-        for j, e0, e1 in zip(cols.tolist(), [0] + ends, ends):
-            out[j] = pairs[e0:e1]
+        _pairs_into(out, cols.tolist(), y, keep, fr_obj, top)
     return out
+
+
+def _pairs_into(out: list, cols: list, y: np.ndarray, keep: np.ndarray, fr_obj: list, top: int) -> None:
+    """out[j] = the [frame, value] keys of row k of the rounded ``y`` (block, n) kept by ``keep``, j = cols[k]."""
+    codes = np.rint(y[keep] * 10.0 ** DECIMALS).astype(np.int64)   # what rounded_floats does, row by row
+    if len(codes) and (codes.min() < 0 or codes.max() > top):       # outside the table: plain floats
+        for row, kp, j in zip(y, keep, cols):
+            idx = np.flatnonzero(kp)
+            out[j] = list(map(list, zip(map(fr_obj.__getitem__, idx.tolist()),
+                                        rounded_floats(row[idx], DECIMALS, top))))
+        return
+    # all the block's keys at once: [frame, value] pairs in row order, then cut per channel
+    pairs = list(map(list, zip(map(fr_obj.__getitem__, keep.nonzero()[1].tolist()),
+                               map(float_table(DECIMALS, top).__getitem__, codes.tolist()))))
+    ends = keep.sum(axis=1).cumsum().tolist()
+    for j, e0, e1 in zip(cols, [0] + ends, ends):
+        out[j] = pairs[e0:e1]
 
 
 

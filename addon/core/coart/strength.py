@@ -133,6 +133,26 @@ def animate_with(analysis: dict, *, fps: float, start_frame: int, frames: str = 
     return out
 
 
+def begin_with(analysis: dict, *, fps: float, start_frame: int, frames: str = "weights", audio=None, **controls):
+    """animate_with up to its keys (coart.begin): a coart.Pending, its ``last_frame`` known; coart.finish_many of
+    several is [animate_with(...), ...], their keys made together."""
+    from . import begin
+    gains = syllable_gains(analysis, audio=audio)
+    p = begin(analysis, fps=fps, start_frame=start_frame, frames=frames, gains=gains, **controls)
+    p.doc["strength"] = {"source": gains["source"], "jaw": gains["jaw"], "lips": gains["lips"]}
+    return p
+
+
+def animate_many_with(analyses, *, fps: float, start_frames, frames: str = "weights", **controls) -> list[dict]:
+    """[animate_with(a, fps=fps, start_frame=s, frames=frames, **controls) for a, s in zip(analyses, start_frames)]
+    (``start_frames``: one per line, or one for all), the same dicts; the keys of all lines made together."""
+    from . import finish_many
+    analyses = list(analyses)
+    starts = [start_frames] * len(analyses) if isinstance(start_frames, (int, float)) else list(start_frames)
+    return finish_many([begin_with(a, fps=fps, start_frame=s, frames=frames, **controls)
+                        for a, s in zip(analyses, starts, strict=True)])
+
+
 def format_range(strength: dict) -> str:
     return (f"strength from the {strength['source']}: jaw x{strength['jaw'][0]:.2f}–{strength['jaw'][1]:.2f}, "
             f"lips x{strength['lips'][0]:.2f}–{strength['lips'][1]:.2f}")

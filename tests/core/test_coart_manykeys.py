@@ -1,0 +1,75 @@
+"""Many lines planned in one call (coart.animate_many, strength.animate_many_with: their keys made together in
+coart/manykeys.py) give exactly the dicts of one call per line, whatever path each line's keys take (short clip,
+long silent lead-in, pooled), so the add-on's batch of 10,000 lines keys as the lines would one by one."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from addon.core import analyze, coart
+from addon.core.coart import keys, manykeys, strength
+
+TEXTS = ["halo", "aku mendapat kiriman kado ulang tahun dari ibu", "bibi mama papa", "pagi, bapak! apa kabar?",
+         "ayah membaca koran setiap pagi sebelum berangkat kerja", "mama memukul bebek di kebun", "ya",
+         "saya makan nasi goreng di rumah makan padang", "sudah"]
+
+
+def _js(docs) -> list[str]:
+    return [json.dumps(d, sort_keys=True) for d in docs]
+
+
+def _late(a: dict, seconds: float) -> dict:
+    """The analysis with every time moved ``seconds`` later: a long silent lead-in (keys._lead_in)."""
+    def walk(o):
+        if isinstance(o, dict):
+            return {k: (v + seconds if k in ("start", "end") and isinstance(v, (int, float)) else walk(v))
+                    for k, v in o.items()}
+        return [walk(v) for v in o] if isinstance(o, list) else o
+    out = walk(a)
+    out["duration"] = a["duration"] + seconds
+    return out
+
+
+@pytest.mark.parametrize("pool", [manykeys.POOL, 700])   # 700: a pool of a line or two
+@pytest.mark.parametrize("fps,frames,controls", [(24.0, "none", {}), (30.0, "weights", {"jaw": 0.7, "lips": 1.2}),
+                                                  (60.0, "none", {"style": "clear", "tolerance": 0.002})])
+def test_many_lines_in_one_call_equal_one_call_per_line(monkeypatch, pool, fps, frames, controls):
+    monkeypatch.setattr(manykeys, "POOL", pool)
+    analyses = [analyze.analyze(t) for t in TEXTS] + [_late(analyze.analyze("saya makan"), 600.0)]
+    starts = [1 + 40 * i for i in range(len(analyses))]
+    one = [strength.animate_with(a, fps=fps, start_frame=s, frames=frames, **controls)
+           for a, s in zip(analyses, starts)]
+    assert _js(strength.animate_many_with(analyses, fps=fps, start_frames=starts, frames=frames, **controls)) \
+        == _js(one)
+    plain = [coart.animate(a, fps, 5, frames, **controls) for a in analyses]
+    assert _js(coart.animate_many(analyses, fps, 5, frames, **controls)) == _js(plain)
+
+
+def test_a_pending_line_knows_its_last_key_frame_before_its_keys():
+    a = analyze.analyze(TEXTS[1])
+    p = strength.begin_with(a, fps=24.0, start_frame=11, frames="none")
+    last = p.last_frame
+    (doc,) = coart.finish_many([p])
+    assert {k[-1][0] for k in doc["channels"].values()} == {last}
+
+
+def test_pooled_keys_equal_all_channel_keys_on_random_channels():
+    """Channels of random lengths and shapes, per-channel tolerances, mandatory frames, flat channels, and values
+    outside the shared floats (negative: plain floats, -0.0 kept) — pooled as they come."""
+    rng = np.random.default_rng(11)
+    jobs = []
+    for trial in range(60):
+        n, c = int(rng.integers(3, 200)), int(rng.choice([1, 3, 16, 16]))
+        y = np.clip(np.cumsum(rng.normal(0, 0.06, (n, c)), axis=0), 0, 1.3)
+        y[:, rng.random(c) < 0.3] = 0.25                    # flat channels
+        if trial % 7 == 0:
+            y -= 0.1                                        # below 0: rounded_floats' plain floats
+        if trial % 11 == 0:
+            y[0, 0] = -0.0
+        mand = rng.random((n, c)) < rng.choice([0.0, 0.05, 0.3])
+        tol = rng.choice([0.002, 0.005, 0.01], c) if trial % 2 else 0.005
+        jobs.append((np.arange(n, dtype=float) + trial, y, mand, tol))
+    want = [keys.all_channel_keys(*j) for j in jobs]
+    assert repr(manykeys.many_channel_keys(jobs)) == repr(want)   # repr: -0.0 is not 0.0
