@@ -4,12 +4,23 @@
   analysis in the same process (life should cost a fraction of the mouth);
 - prosody.analyse on 10 minutes of a voice-like signal (22.05 kHz), against the signal's own length (real-time
   factor) — the prosody of an hour-long recording must stay in seconds and in bounded memory (blocks of frames);
-- strength.syllable_gains on the 10-minute text.
-Run: python benchmarks/bench_life.py
+- strength.syllable_gains on the 10-minute text;
+- short dialogue lines (issue 9.11): life() per line on ``--lines`` distinct 1-8-word lines (bench_lines.py's
+  ``distinct_lines``), the committed code of BASE (``--base REV``: ``addon/core`` extracted with ``git archive`` and
+  imported as a second package, as bench_plan.py does) against today's life() and life_many() in the same process,
+  CPU time (time.process_time), best of 3 alternating rounds; the JSON of every line is checked to be the same.
+Run: python benchmarks/bench_life.py [--lines 1000] [--base REV] [--short-only]
 """
 from __future__ import annotations
 
+import argparse
+import importlib
+import io
+import json
+import subprocess
 import sys
+import tarfile
+import tempfile
 import time
 from pathlib import Path
 
@@ -20,7 +31,10 @@ sys.path.insert(0, str(ROOT))
 
 from addon.core.analyze import analyze  # noqa: E402
 from addon.core.coart import animate, strength  # noqa: E402
-from addon.core.life import life, prosody  # noqa: E402
+from addon.core.life import HEAD_CHANNELS, LIFE_CHANNELS, life, life_many, prosody  # noqa: E402
+
+BASE = "2fee2dd"   # the last commit before life_many and the per-line speed work (issue 9.11)
+SYLLABLES = ["ba", "ku", "di", "lo", "me", "sa", "ta", "ri", "no", "pe"]   # bench_lines.py's counter words
 
 TABLE5 = ROOT / "tests" / "data" / "table5_sentences.txt"
 TEXTS = [t for t in TABLE5.read_text(encoding="utf-8").splitlines() if t.strip() and not t.startswith("#")]
@@ -39,7 +53,77 @@ def timed(fn, *a, **kw):
     return out, time.perf_counter() - t
 
 
-def main() -> None:
+def distinct_lines(n: int) -> list[str]:
+    """bench_lines.distinct_lines (that module needs bpy): a 1-8 word piece of a Table-5 sentence + a counter word."""
+    words = [t.split() for t in TEXTS]
+    out = []
+    for i in range(n):
+        w = words[i % len(words)]
+        k = 1 + (i * 7) % 8
+        j = (i // len(words)) % max(1, len(w) - k + 1) if k < len(w) else 0
+        out.append(" ".join(w[j:j + k] + ["".join(SYLLABLES[int(d)] for d in str(i))]))
+    return out
+
+
+def load_base_life(rev: str, tmp: str):
+    """``addon/core/life`` at git revision ``rev`` (with the rest of its core), imported as ``lafal_life_base``."""
+    blob = subprocess.run(["git", "-C", str(ROOT), "archive", rev, "addon/core"], check=True,
+                          capture_output=True).stdout
+    with tarfile.open(fileobj=io.BytesIO(blob)) as tar:
+        tar.extractall(tmp)
+    Path(tmp, "addon", "core").rename(Path(tmp, "lafal_life_base"))
+    sys.path.insert(0, tmp)
+    return importlib.import_module("lafal_life_base.life")
+
+
+def short_lines(count: int, rev: str) -> int:
+    analyses = [analyze(t) for t in distinct_lines(count)]
+    starts = list(range(1, 1 + 100 * count, 100))                     # each line at its own start frame
+    kw = {"fps": 24.0, "seed": 0}
+    with tempfile.TemporaryDirectory() as tmp:
+        base = load_base_life(rev, tmp)
+        runs = {
+            "base life() per line": lambda: [base.life(a, start_frame=s, **kw) for a, s in zip(analyses, starts)],
+            "life() per line": lambda: [life(a, start_frame=s, **kw) for a, s in zip(analyses, starts)],
+            "life_many(all lines)": lambda: life_many(analyses, fps=24.0, start_frames=starts, seeds=0),
+            "life_many, no head": lambda: life_many(analyses, fps=24.0, start_frames=starts, seeds=0,
+                                                    channels=LIFE_CHANNELS[:4]),
+            "life_many, head only": lambda: life_many(analyses, fps=24.0, start_frames=starts, seeds=0,
+                                                      channels=HEAD_CHANNELS),
+        }
+        best = dict.fromkeys(runs, float("inf"))
+        outs = {}
+        for _ in range(3):
+            for name, fn in runs.items():
+                c = time.process_time()
+                outs[name] = fn()
+                best[name] = min(best[name], time.process_time() - c)
+    ref = [json.dumps(d, sort_keys=True) for d in outs["base life() per line"]]
+    same = all(json.dumps(d, sort_keys=True) == r for name in ("life() per line", "life_many(all lines)")
+               for d, r in zip(outs[name], ref))
+    for name, keep in (("life_many, no head", LIFE_CHANNELS[:4]), ("life_many, head only", HEAD_CHANNELS)):
+        for d, r in zip(outs[name], ref):
+            full = json.loads(r)
+            full["channels"] = {k: v for k, v in full["channels"].items() if k in keep}
+            same = same and json.dumps(full, sort_keys=True) == json.dumps(d, sort_keys=True)
+    print(f"life on {count} distinct short lines (1-8 words + a counter word, fps 24, seed 0), CPU ms per line, "
+          f"best of 3 rounds; base = {rev} in the same process:")
+    b = best["base life() per line"]
+    for name, t in best.items():
+        print(f"  {name:<22} {t / count * 1e3:7.3f} ms/line   ratio base/this {b / t:5.2f}")
+    print(f"  same JSON as base for every line (subsets: the same channels): {'yes' if same else 'NO'}")
+    return 0 if same else 1
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--lines", type=int, default=1000)
+    ap.add_argument("--base", default=BASE)
+    ap.add_argument("--short-only", action="store_true")
+    args = ap.parse_args(argv)
+    status = short_lines(args.lines, args.base)
+    if args.short_only:
+        return status
     for label, secs in (("10 min", 600), ("1 hour", 3600)):
         a = long_analysis(secs)
         _, t_mouth = timed(animate, a, frames="none")
@@ -64,7 +148,8 @@ def main() -> None:
     print(f"prosody.analyse {seconds // 60} min of audio: {t_pro:.2f} s, real-time factor {t_pro / seconds:.4f} "
           f"(ratio to the audio length), median pitch error {np.median(err):.3f} semitones, "
           f"voiced {pro.voiced.mean() * 100:.1f} %")
+    return status
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
