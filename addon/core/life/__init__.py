@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..coart import keys as keymod
+from ..coart import manykeys
 from ..errors import LafalInputError
 from ..gcpause import no_gc
 from . import blinks, brows, head, phrasing, prosody
@@ -110,8 +111,9 @@ def _plan(analysis: dict, fps, start_frame, seed, audio, frames, pro, names: tup
 
 
 def _finish(lines: list, names: tuple) -> list[dict]:
-    """The head curves of all lines at once, then the keys: lines of the same frame count in one simplification
-    (each channel is simplified on its own, so the keys are those of one call per line)."""
+    """The head curves of all lines at once, then the keys: the channels of all lines of one frame count side by
+    side as one job, the jobs through coart.manykeys (each channel is simplified on its own, so the keys are
+    those of one keys.all_channel_keys call per line)."""
     if any(n in names for n in HEAD_CHANNELS):
         for ln, hc in zip(lines, head.curves_many([(ln.pro, ln.t, ln.rng) for ln in lines])):
             ln.per.update(hc)
@@ -119,27 +121,31 @@ def _finish(lines: list, names: tuple) -> list[dict]:
         return [{"channels": {}, **ln.out} for ln in lines]
     tol = [TOLERANCE.get(n, 0.01) for n in names]
     ys = [np.round(np.stack([ln.per[n] for n in names], axis=1), keymod.DECIMALS) for ln in lines]
-    ks: list = [None] * len(lines)
     groups: dict[int, list[int]] = {}
     # the lead-in shortcut looks at whole rows (all channels of a call): only lines too short for it are pooled
     lead_in = getattr(keymod, "LEAD_IN", 0)
     for i, ln in enumerate(lines):
         n = len(ln.fr)
-        if len(lines) > 1 and 0 < n < lead_in:
-            groups.setdefault(n, []).append(i)
-        else:
-            ks[i] = keymod.all_channel_keys(ln.fr, ys[i], np.zeros(ys[i].shape, bool), tol)
-    c = len(names)
+        groups.setdefault(n if len(lines) > 1 and 0 < n < lead_in else -1 - i, []).append(i)
+    jobs = []
     for n, idx in groups.items():
         if len(idx) == 1:
             i = idx[0]
-            ks[i] = keymod.all_channel_keys(lines[i].fr, ys[i], np.zeros(ys[i].shape, bool), tol)
+            jobs.append((lines[i].fr, ys[i], np.zeros(ys[i].shape, bool), tol))
+        else:
+            y = np.concatenate([ys[i] for i in idx], axis=1)
+            jobs.append((np.arange(n), y, np.zeros(y.shape, bool), tol * len(idx)))
+    many = getattr(manykeys, "many_channel_keys", None) if len(jobs) > 1 else None
+    done = many(jobs) if many else [keymod.all_channel_keys(*job) for job in jobs]
+    ks: list = [None] * len(lines)
+    c = len(names)
+    for (n, idx), got in zip(groups.items(), done):
+        if len(idx) == 1:
+            ks[idx[0]] = got
             continue
-        y = np.concatenate([ys[i] for i in idx], axis=1)
-        pooled = keymod.all_channel_keys(np.arange(n), y, np.zeros(y.shape, bool), tol * len(idx))
         for k, i in enumerate(idx):
             off = float(lines[i].fr[0])      # keys at frame positions 0..n-1: moved to the line's own frames
-            row = pooled[k * c:(k + 1) * c]
+            row = got[k * c:(k + 1) * c]
             ks[i] = [[[f + off, v] for f, v in ch] for ch in row] if off else row
     return [{"channels": dict(zip(names, k)), **ln.out} for ln, k in zip(lines, ks)]
 
