@@ -123,3 +123,19 @@ def test_text_contour_at_once_is_the_syllable_loop(analyses, monkeypatch):
     slow = [prosody.from_syllables(s, a["duration"]) for s, a in zip(syls + [odd], analyses + [analyses[-1]])]
     for f, s in zip(fast, slow):
         assert all(_same(getattr(f, k), getattr(s, k)) for k in ("times", "f0", "energy_db"))
+
+
+def test_fast_median_and_z_scores_are_numpys_floats():
+    """prosody.median_finite is np.median and head._z uses np.mean/np.std's floats (odd and even counts)."""
+    rng = np.random.default_rng(11)
+    for n in list(range(1, 40)) + [255, 256, 1001]:
+        for scale in (1e-4, 1.0, 1e5):
+            x = rng.normal(size=n) * scale + (150.0 if n % 3 else 0.0)
+            if n % 4 == 0:
+                x = np.round(x, 1)                  # ties
+            med = prosody.median_finite(x)
+            assert med == np.median(x) and type(med) is type(np.median(x))
+            mask = rng.random(n) < 0.7
+            ref = np.zeros_like(x) if mask.sum() < 2 else \
+                (x - np.mean(x[mask])) / (np.std(x[mask]) if np.std(x[mask]) > 1e-6 else 1.0)
+            assert _same(head._z(x, mask), ref)

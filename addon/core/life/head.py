@@ -9,6 +9,11 @@ from __future__ import annotations
 
 import numpy as np
 
+try:    # np.clip's own ufunc, without np.clip's Python wrapper (numpy 2 renamed numpy.core, with a warning)
+    from numpy._core.umath import clip as _clip
+except ImportError:
+    from numpy.core.umath import clip as _clip
+
 from .params import params
 from .prosody import Prosody
 
@@ -98,9 +103,14 @@ def _smooth_array(x: np.ndarray, a) -> np.ndarray:
 
 
 def _z(x: np.ndarray, mask: np.ndarray) -> np.ndarray:
-    if mask.sum() < 2:
+    xm = x[mask]
+    k = len(xm)
+    if k < 2:
         return np.zeros_like(x)
-    m, sd = np.mean(x[mask]), np.std(x[mask])
+    # np.mean and np.std of xm, by their own steps (a pairwise sum, divided by the count), ~4x faster
+    m = np.add.reduce(xm) / k
+    d = xm - m
+    sd = np.sqrt(np.add.reduce(d * d) / k)
     return (x - m) / (sd if sd > 1e-6 else 1.0)
 
 
@@ -121,9 +131,9 @@ def curves_many(items: list) -> list[dict[str, np.ndarray]]:
     series, alphas, act = [], [], []
     for (pro, _, _), dt, sp, h in zip(items, dts, speaking, held):
         active = h > 0.2
-        pitch = np.clip(_z(pro.pitch_filled(), pro.voiced) if pro.voiced.any() else np.zeros(len(pro.times)),
-                        -2.5, 2.5)
-        loud = np.clip(_z(pro.energy_db, sp), -2.5, 2.5)
+        voiced = pro.voiced
+        pitch = _clip(_z(pro.pitch_filled(), voiced) if voiced.any() else np.zeros(len(pro.times)), -2.5, 2.5)
+        loud = _clip(_z(pro.energy_db, sp), -2.5, 2.5)
         series += [active.astype(float), pitch * active, loud * active]
         alphas += [_alpha(dt, 0.3), _alpha(dt, tau), _alpha(dt, 2 * tau)]
     sm = smooth_many(series, alphas)
@@ -133,7 +143,7 @@ def curves_many(items: list) -> list[dict[str, np.ndarray]]:
         env, sp, sl = sm[3 * k:3 * k + 3]
         # ease in from rest at the line's start and back to rest at its end (no pop between lines)
         span = pro.times[-1] if len(pro.times) else 0.0
-        env = env * np.clip(pro.times / 0.4, 0, 1) * np.clip((span - pro.times) / 0.4, 0, 1)
+        env = env * _clip(pro.times / 0.4, 0, 1) * _clip((span - pro.times) / 0.4, 0, 1)
         hp = -sp * env * p["head_pitch"]   # higher pitch: chin up
         hr = sl * env * p["head_roll"]
         # yaw: two slow sinusoids with seeded phases and rates around head_yaw_hz
@@ -142,6 +152,6 @@ def curves_many(items: list) -> list[dict[str, np.ndarray]]:
         yaw = p["head_yaw"] * (0.75 * np.sin(2 * np.pi * f1 * pro.times + ph1)
                                + 0.25 * np.sin(2 * np.pi * f2 * pro.times + ph2))
         hy = yaw * env
-        out.append({name: np.clip(np.interp(times, pro.times, y, left=0.0, right=0.0), -lim, lim)
+        out.append({name: _clip(np.interp(times, pro.times, y, left=0.0, right=0.0), -lim, lim)
                     for name, y in (("Head_Pitch", hp), ("Head_Yaw", hy), ("Head_Roll", hr))})
     return out

@@ -38,7 +38,7 @@ class Prosody:
         v = self.voiced
         if not v.any():
             return np.full_like(self.f0, np.nan)
-        return 12.0 * np.log2(self.f0 / np.median(self.f0[v]))
+        return 12.0 * np.log2(self.f0 / median_finite(self.f0[v]))
 
     def pitch_filled(self) -> np.ndarray:
         """Semitones with the unvoiced frames interpolated from their voiced neighbours (0 when nothing is voiced)."""
@@ -47,6 +47,17 @@ class Prosody:
         if not v.any():
             return np.zeros_like(st)
         return np.interp(self.times, self.times[v], st[v])
+
+
+def median_finite(x: np.ndarray) -> np.float64:
+    """np.median of a 1-D float array without NaN, the same float (np.median's own steps: the middle order
+    statistics by np.partition, their mean), without its general-case overhead (~4x faster on a line)."""
+    n = len(x)
+    k = n // 2
+    if n % 2:
+        return np.partition(x, k)[k] / 1
+    part = np.partition(x, (k - 1, k))
+    return np.add.reduce(part[k - 1:k + 1]) / 2
 
 
 BLOCK = 4096          # frames analysed at a time (an hour is 360,000 frames: bounded temporaries)
