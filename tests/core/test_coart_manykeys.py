@@ -1,5 +1,5 @@
 """Many lines planned in one call (coart.animate_many, strength.animate_many_with: their keys made together in
-coart/manykeys.py) give exactly the dicts of one call per line, whatever path each line's keys take (short clip,
+coart/manykeys.py, and with strength and no frame weights their dominance blends in coart/manyblend.py) give exactly the dicts of one call per line, whatever path each line's keys take (short clip,
 long silent lead-in, pooled), so the add-on's batch of 10,000 lines keys as the lines would one by one."""
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from addon.core import analyze, coart
-from addon.core.coart import keys, manykeys, strength
+from addon.core.coart import keys, manyblend, manykeys, strength
 
 TEXTS = ["halo", "aku mendapat kiriman kado ulang tahun dari ibu", "bibi mama papa", "pagi, bapak! apa kabar?",
          "ayah membaca koran setiap pagi sebelum berangkat kerja", "mama memukul bebek di kebun", "ya",
@@ -32,11 +32,13 @@ def _late(a: dict, seconds: float) -> dict:
     return out
 
 
-@pytest.mark.parametrize("pool", [manykeys.POOL, 700])   # 700: a pool of a line or two
+@pytest.mark.parametrize("pool", [None, 700])   # 700: batches of a line or two
 @pytest.mark.parametrize("fps,frames,controls", [(24.0, "none", {}), (30.0, "weights", {"jaw": 0.7, "lips": 1.2}),
                                                   (60.0, "none", {"style": "clear", "tolerance": 0.002})])
 def test_many_lines_in_one_call_equal_one_call_per_line(monkeypatch, pool, fps, frames, controls):
-    monkeypatch.setattr(manykeys, "POOL", pool)
+    if pool is not None:
+        monkeypatch.setattr(manykeys, "POOL", pool)
+        monkeypatch.setattr(manyblend, "PAIRS", pool)
     analyses = [analyze.analyze(t) for t in TEXTS] + [_late(analyze.analyze("saya makan"), 600.0)]
     starts = [1 + 40 * i for i in range(len(analyses))]
     one = [strength.animate_with(a, fps=fps, start_frame=s, frames=frames, **controls)

@@ -34,10 +34,7 @@ def run_passes(analysis: dict, fps: float, start_frame: int, controls: Controls,
                gains: dict | None = None) -> dict:
     """All passes; returns the intermediate results (for tests and the report; "blended", the values before the
     constraints, is None unless ``keep_blended``). ``gains``: strength.syllable_gains(...) (F, issue 13)."""
-    timed = timings.read(analysis)
-    plan = segments.plan(timed, total=timings.duration(analysis, timed), controls=controls, fps=fps,
-                         long_pauses=timings.long_pauses(analysis))
-    ctx = FrameContext.covering(plan.end_time, fps, start_frame)
+    timed, plan, ctx = _front(analysis, fps, start_frame, controls)
     scaled = functools.partial(_scaled, controls=controls)
     if gains is None and not keep_blended:   # a long silent lead-in is not computed (coart/leadin.py, S)
         margin = _Chunks(timed, plan, ctx, controls, 0).margin
@@ -53,13 +50,25 @@ def run_passes(analysis: dict, fps: float, start_frame: int, controls: Controls,
                     "closure_frames": closure_frames}
     values, cls_w = dominance.blend(plan.segments, ctx=ctx, controls=controls, target_of=scaled)
     if gains is not None:   # strength from the voice: before the constraints, which re-impose closures and clamp
-        from .strength import frame_gains
-        values *= frame_gains(gains, ctx, targets.channels(), controls.anticipation)
+        values *= _frame_gains(gains, ctx, controls)
     blended = values.copy() if keep_blended else None
     fixed = constraints.apply(values, cls_w, ctx=ctx, timed=timed, plan=plan, controls=controls, target_of=scaled)
     return {"timed": timed, "plan": plan, "context": ctx, "frames": ctx.frames, "values": values,
             "blended": blended, "class_weights": cls_w, "mandatory": fixed.mandatory,
             "closure_frames": fixed.closure_frames}
+
+
+def _front(analysis: dict, fps: float, start_frame: int, controls: Controls):
+    """Passes 0-1 and the frames: (timed, plan, ctx)."""
+    timed = timings.read(analysis)
+    plan = segments.plan(timed, total=timings.duration(analysis, timed), controls=controls, fps=fps,
+                         long_pauses=timings.long_pauses(analysis))
+    return timed, plan, FrameContext.covering(plan.end_time, fps, start_frame)
+
+
+def _frame_gains(gains: dict, ctx: FrameContext, controls: Controls) -> np.ndarray:
+    from .strength import frame_gains
+    return frame_gains(gains, ctx, targets.channels(), controls.anticipation)
 
 
 # The ANIMATION JSON's "version": bumped when the format changes incompatibly (docs/ARCHITECTURE.md).
@@ -107,10 +116,11 @@ class Pending:
     """A line's ANIMATION JSON before its keys (pass 5): ``doc`` (its "channels" still None), and what the keys are
     made from. ``last_frame``: the frame of every channel's last key (a channel's first and last frames are always
     keys), known before the keys are made, so a caller can place the next line before finishing this one."""
-    __slots__ = ("doc", "frames", "values", "mandatory", "tolerance")
+    __slots__ = ("doc", "frames", "values", "mandatory", "tolerance", "later")
 
-    def __init__(self, doc, frames, values, mandatory, tolerance):
+    def __init__(self, doc, frames, values, mandatory, tolerance, later=None):
         self.doc, self.frames, self.values, self.mandatory, self.tolerance = doc, frames, values, mandatory, tolerance
+        self.later = later   # (timed, plan, ctx, controls, gains): passes 3-4 still to run (finish_many batches them)
 
     @property
     def last_frame(self) -> float:
@@ -124,8 +134,15 @@ class Pending:
 
 
 def _begin(analysis: dict, fps: float, start_frame: int, c: Controls, weights: bool = True,
-           gains: dict | None = None) -> Pending:
-    r = run_passes(analysis, fps, start_frame, c, keep_blended=False, gains=gains)
+           gains: dict | None = None, defer: bool = False) -> Pending:
+    later = None
+    if defer and gains is not None and not weights:   # passes 3-4 wait for finish_many, which blends many lines at once
+        timed, plan, ctx = _front(analysis, fps, start_frame, c)
+        r = {"timed": timed, "plan": plan, "frames": ctx.frames, "values": None, "mandatory": None,
+             "class_weights": None}
+        later = (timed, plan, ctx, c, gains)
+    else:
+        r = run_passes(analysis, fps, start_frame, c, keep_blended=False, gains=gains)
     # each part of the result is built from what it needs, which is then let go: a long clip's per-segment
     # objects and per-frame arrays do not stay alive next to the lists of the result (the peak is the result)
     timed, plan = r.pop("timed"), r.pop("plan")
@@ -154,7 +171,7 @@ def _begin(analysis: dict, fps: float, start_frame: int, c: Controls, weights: b
         "merged": merged,
         "pauses": pauses,   # pauses between phonemes and whether they relax to rest (the report reads them)
     }
-    return Pending(doc, frames, r.pop("values"), r.pop("mandatory"), c.tolerance)
+    return Pending(doc, frames, r.pop("values"), r.pop("mandatory"), c.tolerance, later)
 
 
 def begin(analysis: dict, fps: float = 24.0, start_frame: int = 1, frames: str = "weights", *,
@@ -167,15 +184,34 @@ def begin(analysis: dict, fps: float = 24.0, start_frame: int = 1, frames: str =
     start_frame = _check_start(start_frame)
     c = make_controls(**controls)
     with no_gc():
-        return _begin(analysis, fps, start_frame, c, frames == "weights", gains)
+        return _begin(analysis, fps, start_frame, c, frames == "weights", gains, defer=True)
 
 
 def finish_many(pending: list) -> list[dict]:
     """The ANIMATION dicts of begin()'s results, in order, their keys made in a few batches for all of them."""
     from .manykeys import many_channel_keys
     with no_gc():
+        _later_passes([p for p in pending if p.later is not None])
         done = many_channel_keys([(p.frames, p.values, p.mandatory, p.tolerance) for p in pending])
         return [p.finish(k) for p, k in zip(pending, done)]
+
+
+def _later_passes(pending: list) -> None:
+    """Passes 3-4 of the deferred lines (begin with gains and no frame weights): their dominance blends in batches
+    of lines sharing controls (coart/manyblend.py), then each line's gains and constraints, as run_passes."""
+    from .manyblend import blend_many
+    by_controls: dict = {}
+    for p in pending:
+        by_controls.setdefault(p.later[3], []).append(p)
+    for c, group in by_controls.items():
+        scaled = functools.partial(_scaled, controls=c)
+        blended = blend_many([(p.later[1].segments, p.later[2]) for p in group], controls=c, target_of=scaled)
+        for p, values in zip(group, blended):
+            timed, plan, ctx, _, gains = p.later
+            values *= _frame_gains(gains, ctx, c)
+            cls_w = np.zeros((ctx.count, targets.N_CLASSES))   # not wanted (frames="none"): nothing reads them
+            fixed = constraints.apply(values, cls_w, ctx=ctx, timed=timed, plan=plan, controls=c, target_of=scaled)
+            p.values, p.mandatory, p.later = values, fixed.mandatory, None
 
 
 def animate_many(analyses, fps: float = 24.0, start_frames=1, frames: str = "weights", **controls) -> list[dict]:
