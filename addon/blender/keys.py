@@ -140,7 +140,8 @@ def _rebuild_index(ad, prop: str = INDEX_PROP, tag=None) -> dict:
     or None (default: mouth line tracks; life.py passes its own for the life tracks)."""
     found = {}
     for t in (ad.nla_tracks if ad else ()):
-        for lid in (_lines_of(t) if tag is None else [tag(t)]):
+        got = _lines_of(t) if tag is None else tag(t)
+        for lid in (got if isinstance(got, list) else [got]):
             if lid:
                 found.setdefault(lid, []).append(t)
     if ad is not None:

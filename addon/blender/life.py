@@ -14,7 +14,7 @@ import bpy
 import numpy as np
 
 from ..core import tables
-from . import compat, keys
+from . import compat, keys, pages
 
 TRACK_PREFIX = "Lafal life: "
 REST_NAME = "Lafal life: rest"
@@ -93,6 +93,25 @@ def _life_of(track):
     return lid if isinstance(lid, str) else None
 
 
+def _lives_of(track) -> list[str]:
+    """The line ids whose life a track holds: one, several for a page (blender/life_pages.py), none for the rest."""
+    lid = _life_of(track)
+    if not lid:
+        return []
+    if lid == pages.PAGE_MARK:
+        return pages.ids(track.strips[0].action)
+    return [lid]
+
+
+def _unpack(id_block, tracks) -> bool:
+    found = False
+    for t in tracks:
+        if _life_of(t) == pages.PAGE_MARK:
+            pages.unpack(id_block, t)
+            found = True
+    return found
+
+
 def _tracks(id_block, line_id=None):
     """Life tracks on ``id_block``: all (line_id None, one pass), the rest ("") or one line's (by the index)."""
     ad = id_block.animation_data if id_block is not None else None
@@ -114,23 +133,23 @@ def _rest(ad):
 
 
 def _rebuild_index(ad) -> dict:
-    return keys._rebuild_index(ad, INDEX_PROP, _life_of)
+    return keys._rebuild_index(ad, INDEX_PROP, _lives_of)
 
 
 def _index(ad):
-    return keys._index(ad, INDEX_PROP, _life_of)
+    return keys._index(ad, INDEX_PROP, _lives_of)
 
 
 def _line_tracks(ad, lid: str) -> list:
     """A line's life track by the index, checked by its action's property; a stale entry rebuilds the index."""
     ix = _index(ad)
     if ix is None:
-        return [t for t in ad.nla_tracks if _life_of(t) == lid]
+        return [t for t in ad.nla_tracks if lid in _lives_of(t)]
     name = ix.get(keys.slot(lid))
     if name is None:
         return []
     t = ad.nla_tracks.get(name)
-    if t is not None and _life_of(t) == lid:
+    if t is not None and (_life_of(t) == lid or lid in _lives_of(t)):
         return [t]
     return _rebuild_index(ad).get(lid, [])
 
@@ -212,6 +231,8 @@ def clear_track(id_block, line_id: str | None = None, keep_rest: bool = False) -
     if line_id is None:
         return clear_tracks(id_block, None, keep_rest)
     ad = id_block.animation_data
+    if _unpack(id_block, _line_tracks(ad, str(line_id))):   # a packed line: its page's lines on their own tracks
+        ad = id_block.animation_data
     gone = _line_tracks(ad, str(line_id))
     for t in gone:
         _remove_track(ad, t)
@@ -233,13 +254,16 @@ def clear_tracks(id_block, line_ids=None, keep_rest: bool = False) -> int:
         return 0
     wanted = None if line_ids is None else {str(i) for i in line_ids}
     gone, rests, acts = [], [], []
+    if wanted is not None:   # a page keeping some of its lines: those on tracks of their own first
+        _unpack(id_block, [t for t in ad.nla_tracks if _life_of(t) == pages.PAGE_MARK
+                           and wanted & set(_lives_of(t)) and not set(_lives_of(t)) <= wanted])
     for t in ad.nla_tracks:
         lid = _life_of(t)
         if lid == "":
             rests.append(t)
-        elif lid is not None and (wanted is None or lid in wanted):
-            gone.append((lid, t))
-    for lid, t in gone:
+        elif lid is not None and (wanted is None or set(_lives_of(t)) <= wanted):
+            gone += [(i, t) for i in _lives_of(t)]
+    for t in dict.fromkeys(t for _, t in gone):
         acts += [s.action for s in t.strips if s.action]
         ad.nla_tracks.remove(t)
     if wanted is None:
@@ -260,8 +284,7 @@ def clear_tracks(id_block, line_ids=None, keep_rest: bool = False) -> int:
 
 
 def line_ids(id_block) -> list[str]:
-    return [t.strips[0].action[LIFE_PROP_ACTION] for t in _tracks(id_block)
-            if t.strips[0].action.get(LIFE_PROP_ACTION) != ""]
+    return [lid for t in _tracks(id_block) for lid in _lives_of(t)]
 
 
 def _current(id_block, pb, path, index) -> float:
@@ -279,8 +302,9 @@ def _bases(id_block, pb, targets) -> list[float]:
     return [float(x) for x in holder[BASE_PROP]]
 
 
-def write_head(obj, line_id: str, channels: dict) -> str | None:
-    """The head channels on the head control; returns the control's name (None when there is none)."""
+def head_parts(obj, channels: dict):
+    """(id block, control name, curves {(path, index): (frames, values)}, bases) of the head channels on the
+    head control, or None when there is none."""
     ctl = head_control(obj)
     if ctl is None:
         return None
@@ -292,8 +316,17 @@ def write_head(obj, line_id: str, channels: dict) -> str | None:
         if ks:
             curves[(path, index)] = (np.array([k[0] for k in ks], float), b + sign * np.array([k[1] for k in ks], float))
             bases[(path, index)] = b
+    return id_block, (id_block.name if pb is None else f"{id_block.name}:{pb.name}"), curves, bases
+
+
+def write_head(obj, line_id: str, channels: dict) -> str | None:
+    """The head channels on the head control; returns the control's name (None when there is none)."""
+    parts = head_parts(obj, channels)
+    if parts is None:
+        return None
+    id_block, name, curves, bases = parts
     write_track(id_block, line_id, curves, bases)
-    return id_block.name if pb is None else f"{id_block.name}:{pb.name}"
+    return name
 
 
 def clear_head(obj, line_id: str | None = None) -> int:
@@ -314,7 +347,7 @@ def shape_curves(obj, life: dict) -> dict:
     return curves
 
 
-def write(obj, line_id: str, life: dict, on_key: bool = True) -> dict:
+def write(obj, line_id: str, life: dict, on_key: bool = True, head: str | None = None) -> dict:
     """Write ``life`` (core.life.life(...)) for the line: returns a summary (shape keys, head control, blinks).
     ``on_key=False``: the blink/brow keys are in the line's page already (blender/pages.py), only the head goes."""
     key = obj.data.shape_keys
@@ -324,7 +357,7 @@ def write(obj, line_id: str, life: dict, on_key: bool = True) -> dict:
         if curves and key.animation_data is None:
             key.animation_data_create()
         write_track(key, line_id, curves, {k: 0.0 for k in curves})
-    head = write_head(obj, line_id, life["channels"])
+    head = head or write_head(obj, line_id, life["channels"])   # head: packed already (the control's name)
     info = [] if head else ["No head control (set the face's \"lafal_head\" property): no head motion."]
     if not curves:
         info.append("The face has no blink or brow shape keys: no blinks or brows.")
@@ -378,14 +411,15 @@ def make(obj, p) -> dict:
     return make_life(p.analysis, fps=p.fps, start_frame=p.request.start_frame, seed=life_seed(obj, p.request))
 
 
-def after_write(scene, obj, p, packed: dict | None = None) -> dict:
+def after_write(scene, obj, p, packed: dict | None = None, head: str | None = None) -> dict:
     """Life tracks and caption strips of a written line, as its request (or the character/scene) asks; returns
-    summary extras. ``packed``: the line's life, whose blink/brow keys are in its page already."""
+    summary extras. ``packed``: the line's life, whose blink/brow keys are in its page already (and its head
+    motion when ``head`` names the control)."""
     from . import captions
     req, out, info = p.request, {}, []
     if obj.type == "MESH" and (packed is not None or wants_life(obj, req)):
         data = packed if packed is not None else make(obj, p)
-        s = write(obj, req.line_id, data, on_key=packed is None)
+        s = write(obj, req.line_id, data, on_key=packed is None, head=head)
         info += s.pop("info")
         out["life"] = s
     elif obj.type == "MESH":

@@ -294,8 +294,8 @@ def write(scene, obj, p: Plan, rows, curves: dict | None = None, run=None) -> di
 
 
 def _write(scene, obj, p: Plan, rows, curves, note, packed=None) -> dict:
-    """``packed``: (page action, (first, last), life or None) of a line a run packed (blender/packing.py): its
-    keys are written already."""
+    """``packed``: (page action, (first, last), life or None, head control name or None) of a line a run packed
+    (blender/packing.py): its keys (and head motion) are written already."""
     if note:
         p.info.append(note)
     key = targets.owner(obj)    # the mesh's Key; the object itself for rigs and 2D mouths (D2)
@@ -336,7 +336,8 @@ def _write(scene, obj, p: Plan, rows, curves, note, packed=None) -> dict:
         markers.remove_line(scene, key, p.request.line_id)
     scene_mod.extend_range(scene, first, last)
     timings_store.remember(obj, p)   # the line's timings and edits, kept in the .blend (issue 12)
-    learn = life_mod.after_write(scene, obj, p, packed[2] if packed else None)   # life, captions (issue 13)
+    learn = life_mod.after_write(scene, obj, p, packed[2] if packed else None,
+                                 packed[3] if packed and len(packed) > 3 else None)   # life, captions (issue 13)
     n_keys = sum(len(f) for f, _ in curves.values())
     return {"line": p.request.line_id, "action": act.name, "frames": (first, last), "keys": n_keys,
             "shape_keys": len(curves), "strip": strip.name if strip else None, "markers": n_markers,

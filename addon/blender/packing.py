@@ -58,13 +58,15 @@ def write_planned(scene, planned, run, counts: dict) -> list[dict]:
         char = scene_mod.character_id(obj)
         at = {str(planned[i][2].request.line_id): (i, got, life) for i, got, life in items}
         rows = [(planned[i][2].request.line_id, got[2], got[3], (got[0], got[1])) for i, got, _ in items]
+        heads = _pack_heads(obj, [(planned[i][2].request.line_id, life) for i, _, life in items])
         for group in pages.groups(rows):
             act = pages.place(key, group, action_name=f"{keys.PREFIX}{group[0][0]} … ({char})")
             for lid, *_ in group:
                 i, got, life = at[str(lid)]
                 o, r, p, c = planned[i]
                 run_line(run, p)
-                out[i] = line._write(scene, o, p, r, c, run.before_write(o, p), packed=(act, (got[0], got[1]), life))
+                out[i] = line._write(scene, o, p, r, c, run.before_write(o, p),
+                                     packed=(act, (got[0], got[1]), life, heads.get(str(lid))))
     if run is not None:
         run.failed_line = None
     return out
@@ -73,3 +75,24 @@ def write_planned(scene, planned, run, counts: dict) -> list[dict]:
 def run_line(run, p) -> None:
     if run is not None:
         run.failed_line = p.request.line_id
+
+
+def _pack_heads(obj, lives) -> dict:
+    """The head motion of packed lines [(line id, life)] in pages on the head control (blender/life_pages.py);
+    returns {line id: control name} of the lines packed (the others' life.write writes a track of their own)."""
+    from . import life_pages
+    rows, name, block = [], None, None
+    for lid, life in lives:
+        parts = life_mod.head_parts(obj, life["channels"]) if life is not None else None
+        if parts is None:
+            continue
+        block, name, curves, bases = parts
+        span = pages.span(curves)
+        if span is None or (block.animation_data is not None and life_mod._line_tracks(block.animation_data, str(lid))):
+            continue   # not packable, or an earlier version still there (a run parks them first)
+        rows.append((lid, curves, bases, span))
+    done = {}
+    for group in pages.groups(rows):
+        life_pages.place(block, group, f"{group[0][0]} … {group[-1][0]}")
+        done.update({str(lid): name for lid, *_ in group})
+    return done

@@ -42,9 +42,20 @@ HANDLE = 2.5614            # Blender: an auto handle reaches 1/2.5614 of its int
 FREE = _enum_value(bpy.types.Keyframe, "handle_left_type", "FREE")
 
 
-def is_page(track) -> bool:
+def kind(track) -> str | None:
+    """"mouth" for a page of mouth keys on a Key, "life" for a page of head motion (blender/life_pages.py)."""
     act = track.strips[0].action if len(track.strips) else None
-    return act is not None and act.get("lafal_line") == PAGE_MARK
+    if act is None:
+        return None
+    if act.get("lafal_line") == PAGE_MARK:
+        return "mouth"
+    if act.get("lafal_life") == PAGE_MARK:
+        return "life"
+    return None
+
+
+def is_page(track) -> bool:
+    return kind(track) == "mouth"
 
 
 def lines(act) -> list[list]:
@@ -89,44 +100,46 @@ def groups(items, limit: int | None = None) -> list[list]:
     return out
 
 
-def _channel_arrays(segments):
-    """One channel's keys over the page: each line's keys between a 0 key before and after it; returns (x, y,
-    free) with free marking the keys whose handles are set here (a line's ends and the 0 keys)."""
-    xs, ys, fr = [], [], []
+ZERO, FIRST, LAST = 1, 2, 3   # kinds of keys whose handles a page sets itself (0: auto-clamped)
+
+
+def _channel_arrays(segments, zeros: bool = True):
+    """One channel's keys over the page: each line's keys, between a 0 key before and after it (``zeros``);
+    returns (x, y, kind) with kind ZERO / FIRST / LAST for the keys whose handles are set here."""
+    xs, ys, ks = [], [], []
     for f, v in segments:
         f, v = np.asarray(f, float), np.asarray(v, float)
-        xs += [[f[0] - 1.0], f, [f[-1] + 1.0]]
-        ys += [[0.0], v, [0.0]]
-        m = np.zeros(len(f) + 2, bool)
-        m[[0, 1, -2, -1]] = True
-        fr.append(m)
-    return np.concatenate(xs), np.concatenate(ys), np.concatenate(fr)
+        k = np.zeros(len(f), np.int8)
+        k[0], k[-1] = FIRST, LAST
+        if zeros:
+            xs += [[f[0] - 1.0], f, [f[-1] + 1.0]]
+            ys += [[0.0], v, [0.0]]
+            ks += [[ZERO], k, [ZERO]]
+        else:
+            xs.append(f)
+            ys.append(v)
+            ks.append(k)
+    return np.concatenate(xs), np.concatenate(ys), np.concatenate(ks)
 
 
-def _free_handles(x, y, free):
-    """Left and right handle coordinates for the ``free`` keys: flat; a line's end key reaches 1/HANDLE of the
-    interval to its one neighbour inside the line (Blender's auto-clamped end key), a 0 key 1/HANDLE of a frame."""
+def _free_handles(x, y, kind):
+    """Left and right handles: flat; a line's end key reaches 1/HANDLE of the interval to its one neighbour
+    inside the line (Blender's auto-clamped end key, both sides alike), a 0 key 1/HANDLE of a frame."""
     n = len(x)
-    dl = np.empty(n)
-    dr = np.empty(n)
-    dl[1:], dl[0] = x[1:] - x[:-1], 1.0
-    dr[:-1], dr[-1] = x[1:] - x[:-1], 1.0
-    zero = np.zeros(n, bool)
-    # the pattern per line is: 0 key, first key, ..., last key, 0 key
-    starts = np.flatnonzero(free)
-    zero[starts[0::4]] = True
-    zero[starts[3::4]] = True
-    first, last = starts[1::4], starts[2::4]
+    gap = np.ones(n)
+    d = x[1:] - x[:-1]
     length = np.full(n, 1.0 / HANDLE)
-    length[first] = dr[first] / HANDLE      # mirrored: both handles as long as the one inside the line
-    length[last] = dl[last] / HANDLE
-    hl = np.stack([x - length, y], axis=1)
-    hr = np.stack([x + length, y], axis=1)
-    return hl, hr
+    first, last = np.flatnonzero(kind == FIRST), np.flatnonzero(kind == LAST)
+    gap[:-1] = d
+    length[first] = gap[first] / HANDLE
+    gap[1:] = d
+    length[last] = gap[last] / HANDLE
+    return np.stack([x - length, y], axis=1), np.stack([x + length, y], axis=1)
 
 
-def _fill(fc, x, y, free):
+def _fill(fc, x, y, kind):
     n = len(x)
+    free = kind != 0
     kp = fc.keyframe_points
     kp.add(n)
     co = np.empty(2 * n, dtype=np.float32)
@@ -141,7 +154,7 @@ def _fill(fc, x, y, free):
     rt = np.empty(n, dtype=np.int32)
     kp.foreach_get("handle_left_type", lt)
     kp.foreach_get("handle_right_type", rt)
-    fl, fr = _free_handles(x, y, free)
+    fl, fr = _free_handles(x, y, kind)
     hl.shape = hr.shape = (n, 2)
     hl[free], hr[free] = fl[free], fr[free]
     lt[free] = rt[free] = FREE
@@ -218,6 +231,9 @@ def line_curves(act, row) -> tuple[dict, dict]:
 def unpack(key, track, action_name=None) -> list[str]:
     """Every line of the page ``track`` back on a track of its own (life keys on a life track), the page gone."""
     from . import keys, life as life_mod
+    if kind(track) == "life":
+        from . import life_pages
+        return life_pages.unpack(key, track)
     act = track.strips[0].action
     rows = lines(act)
     ad = key.animation_data

@@ -151,7 +151,7 @@ class Run:
     def _park_tracks(self, owner, name) -> None:
         ad = owner.animation_data
         ids = self.ids[name]
-        for t in [t for t in (ad.nla_tracks if ad else ()) if pages.is_page(t)]:
+        for t in [t for t in (ad.nla_tracks if ad else ()) if pages.kind(t)]:
             act = t.strips[0].action
             held = pages.ids(act)
             if not ids & set(held):

@@ -214,3 +214,44 @@ def test_keeping_part_of_a_stopped_run_splits_the_parked_pages(ui, packed):
     ids = keys.line_ids(key)
     assert sorted(ids) == sorted(f"sc.{i + 1}" for i in range(6)) and len(ids) == len(set(ids))
     assert not any(t.mute for t in key.animation_data.nla_tracks)
+
+
+def _bundled(monkeypatch=None):
+    from pathlib import Path
+    bpy.ops.wm.open_mainfile(filepath=str(Path(__file__).resolve().parents[2] / "assets" / "face.blend"))
+    return next(o for o in bpy.data.objects if o.type == "MESH" and o.data.shape_keys
+                and len(o.data.shape_keys.key_blocks) > 10)
+
+
+def _head_values(rig, frames):
+    sc = bpy.context.scene
+    out = []
+    for f in frames:
+        sc.frame_set(f)
+        out.append([float(rig[c]) for c in ("Head_Pitch", "Head_Yaw", "Head_Roll")])
+    return np.array(out)
+
+
+def test_head_motion_of_packed_lines_plays_as_on_its_own_tracks(ui, monkeypatch):
+    from addon.blender import life
+    obj = _bundled()
+    _generate(obj, TEXTS)
+    rig = life.head_control(obj)[0]
+    frames = list(range(bpy.context.scene.frame_start, bpy.context.scene.frame_end + 1))
+    alone, n_alone = _head_values(rig, frames), len(rig.animation_data.nla_tracks)
+    face_alone = _values(obj, frames)
+    monkeypatch.setattr(pages, "PACK_FROM", 2)
+    monkeypatch.setattr(pages, "PAGE_LINES", 3)
+    obj = _bundled()
+    _generate(obj, TEXTS)
+    rig = life.head_control(obj)[0]
+    assert len(rig.animation_data.nla_tracks) < n_alone
+    assert sorted(life.line_ids(rig)) == sorted(f"sc.{i + 1}" for i in range(len(TEXTS)))
+    got = _head_values(rig, frames)
+    assert np.abs(got).max() > 1e-3                      # the head does move
+    assert np.abs(got - alone).max() < 1e-5
+    assert np.abs(_values(obj, frames) - face_alone).max() < 1e-5
+    _generate(obj, TEXTS[:2] + ["bola merah"] + TEXTS[3:])   # a changed line: its head page is split
+    assert sorted(life.line_ids(rig)) == sorted(f"sc.{i + 1}" for i in range(len(TEXTS)))
+    assert bpy.ops.lafal.clear(all_lines=True) == {"FINISHED"}
+    assert not life.line_ids(rig) and not len(rig.animation_data.nla_tracks)
