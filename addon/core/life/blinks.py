@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .fastnp import clip as _clip
 from .params import params
 
 
@@ -80,16 +81,17 @@ def plan(duration: float, pauses: list, phrase_starts: list, bilabials: list, rn
 
 def curve(blinks: list[Blink], times: np.ndarray) -> np.ndarray:
     """AU45 per sample time: a fast close, a short hold, a slower opening (smoothstep ramps)."""
+    times = np.asarray(times)
     p = params()
     y = np.zeros(len(times))
     for b in blinks:
         c1 = b.start + p["blink_close"] * b.duration
         c2 = c1 + p["blink_hold"] * b.duration
         end = b.start + b.duration
-        i, j = np.searchsorted(times, b.start, side="left"), np.searchsorted(times, end, side="right")
+        i, j = times.searchsorted(b.start, side="left"), times.searchsorted(end, side="right")
         t = times[i:j]                      # only the blink's own samples (an hour has a thousand blinks)
-        up = np.clip((t - b.start) / max(c1 - b.start, 1e-6), 0, 1)
-        down = np.clip((end - t) / max(end - c2, 1e-6), 0, 1)
+        up = _clip((t - b.start) / max(c1 - b.start, 1e-6), 0, 1)
+        down = _clip((end - t) / max(end - c2, 1e-6), 0, 1)
         v = np.minimum(up, down)
         y[i:j] = np.maximum(y[i:j], v * v * (3 - 2 * v))
     return y

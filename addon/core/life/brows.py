@@ -8,6 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .fastnp import clip as _clip
 from .params import params
 
 
@@ -80,14 +81,15 @@ def plan(syls, prom: np.ndarray, text_only: bool) -> list[BrowMove]:
 
 
 def curves(moves: list[BrowMove], times: np.ndarray) -> dict[str, np.ndarray]:
+    times = np.asarray(times)
     p = params()
     raise_, lower = np.zeros(len(times)), np.zeros(len(times))
     for m in moves:
-        i = np.searchsorted(times, m.start, side="left")
-        j = np.searchsorted(times, m.end + p["brow_release"], side="right")
+        i = times.searchsorted(m.start, side="left")
+        j = times.searchsorted(m.end + p["brow_release"], side="right")
         t = times[i:j]                      # only the move's own samples
-        up = np.clip((t - m.start) / p["brow_attack"], 0, 1)
-        down = np.clip((m.end + p["brow_release"] - t) / p["brow_release"], 0, 1)
+        up = _clip((t - m.start) / p["brow_attack"], 0, 1)
+        down = _clip((m.end + p["brow_release"] - t) / p["brow_release"], 0, 1)
         v = np.minimum(up, down)
         v = m.amount * v * v * (3 - 2 * v)
         out = raise_ if m.channel == "raise" else lower

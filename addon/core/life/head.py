@@ -9,11 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-try:    # np.clip's own ufunc, without np.clip's Python wrapper (numpy 2 renamed numpy.core, with a warning)
-    from numpy._core.umath import clip as _clip
-except ImportError:
-    from numpy.core.umath import clip as _clip
-
+from .fastnp import clip as _clip
 from .params import params
 from .prosody import Prosody
 
