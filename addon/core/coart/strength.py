@@ -14,6 +14,7 @@ values, and every value stays within [0, intensity]; closure channels never foll
 from __future__ import annotations
 
 import functools
+import os
 
 import numpy as np
 
@@ -32,14 +33,17 @@ def _follows() -> dict[str, str]:
 
 def _text_gains(syls) -> np.ndarray:
     p = _params()
-    g = np.ones(len(syls))
-    for i, s in enumerate(syls):
-        g[i] += p["text_stressed"] if s.stressed else p["text_unstressed"]
+    stressed, unstressed, start, end = (p[k] for k in ("text_stressed", "text_unstressed", "text_phrase_start",
+                                                       "text_phrase_end"))
+    out = []
+    for s in syls:   # Python floats: the same sums as float64 element by element
+        g = 1.0 + (stressed if s.stressed else unstressed)
         if s.first_in_phrase:
-            g[i] += p["text_phrase_start"]
+            g += start
         if s.last_in_phrase and s.mark != "?":
-            g[i] += p["text_phrase_end"]
-    return g
+            g += end
+        out.append(g)
+    return np.array(out, dtype=float)
 
 
 def _voice_gains(pro, syls) -> np.ndarray:
@@ -58,13 +62,18 @@ def syllable_gains(analysis: dict, audio=None, pro=None) -> dict:
     from ..life import phrasing, prosody_of
     p = _params()
     syls = phrasing.syllables(analysis)
-    pro = pro if pro is not None else prosody_of(analysis, syls, audio)
-    g = _text_gains(syls) if pro.source == "text" else _voice_gains(pro, syls)
+    path = audio or analysis.get("audio")
+    if pro is None and not (path and os.path.isfile(str(path))):
+        source, g = "text", _text_gains(syls)   # prosody_of's text contour: only its source is read here
+    else:
+        pro = pro if pro is not None else prosody_of(analysis, syls, audio)
+        source = pro.source
+        g = _text_gains(syls) if source == "text" else _voice_gains(pro, syls)
     g = np.clip(g, 1 - p["range"], 1 + p["range"])
     lips = 1 + p["lip_share"] * (g - 1)
     rows = [[round(s.start, 4), round(s.end, 4), round(float(x), 3)] for s, x in zip(syls, g)]
     shut = [[round(a, 4), round(b, 4)] for s in syls for a, b in s.bilabial]
-    return {"source": pro.source, "syllables": rows, "closures": shut,
+    return {"source": source, "syllables": rows, "closures": shut,
             "jaw": [round(float(g.min()), 3), round(float(g.max()), 3)],
             "lips": [round(float(lips.min()), 3), round(float(lips.max()), 3)]}
 
@@ -85,15 +94,19 @@ def frame_gains(gains: dict, ctx, channels, anticipation: float) -> np.ndarray:
     p = _params()
     t = (np.asarray(ctx.frames, float) - ctx.start_frame) / ctx.fps + anticipation   # mouth time -> sound time
     g = _capped(gains, t, gain_curve(gains, t))
-    follows = _follows()
+    jaw, lips = _followers(tuple(channels))
     out = np.ones((len(t), len(channels)))
-    for j, name in enumerate(channels):
-        how = follows.get(name, "no")
-        if how == "jaw":
-            out[:, j] = g
-        elif how == "lips":
-            out[:, j] = 1 + p["lip_share"] * (g - 1)
+    out[:, jaw] = g[:, None]
+    out[:, lips] = (1 + p["lip_share"] * (g - 1))[:, None]
     return out
+
+
+@functools.lru_cache(maxsize=16)
+def _followers(channels: tuple) -> tuple[list[int], list[int]]:
+    """Columns of ``channels`` that follow the jaw gain, and those that follow the lip gain."""
+    follows = _follows()
+    return ([j for j, n in enumerate(channels) if follows.get(n, "no") == "jaw"],
+            [j for j, n in enumerate(channels) if follows.get(n, "no") == "lips"])
 
 
 def _capped(gains: dict, t: np.ndarray, g: np.ndarray) -> np.ndarray:
