@@ -139,3 +139,10 @@ def test_fast_median_and_z_scores_are_numpys_floats():
             ref = np.zeros_like(x) if mask.sum() < 2 else \
                 (x - np.mean(x[mask])) / (np.std(x[mask]) if np.std(x[mask]) > 1e-6 else 1.0)
             assert _same(head._z(x, mask), ref)
+
+
+def test_a_shared_seed_sequence_draws_what_default_rng_draws():
+    for seed in (0, 1, 7, 2 ** 40, 2 ** 130):
+        for _ in range(2):                      # the cached SeedSequence, a second time
+            g = np.random.Generator(np.random.PCG64(lifemod._seed_sequence(seed)))
+            assert np.array_equal(g.uniform(size=6), np.random.default_rng(seed).uniform(size=6))

@@ -15,6 +15,7 @@ Parameters: data/life.tsv; word cues: data/life_cues.tsv.
 """
 from __future__ import annotations
 
+import functools
 import math
 import os
 from dataclasses import dataclass
@@ -61,6 +62,13 @@ def _wanted(channels) -> tuple:
     return tuple(n for n in LIFE_CHANNELS if n in want)
 
 
+@functools.lru_cache(maxsize=256)
+def _seed_sequence(seed: int) -> np.random.SeedSequence:
+    # np.random.default_rng(seed) is Generator(PCG64(SeedSequence(seed))); the SeedSequence is never changed by
+    # seeding a PCG64 from it, so one per seed serves every line (its hashing was ~1/3 of default_rng's cost)
+    return np.random.SeedSequence(seed)
+
+
 @dataclass
 class _Line:
     """One line between planning (Python, per line) and the parts done for many lines at once."""
@@ -75,7 +83,7 @@ class _Line:
 
 
 def _plan(analysis: dict, fps, start_frame, seed, audio, frames, pro, names: tuple) -> _Line:
-    rng = np.random.default_rng(_seed(seed))
+    rng = np.random.Generator(np.random.PCG64(_seed_sequence(_seed(seed))))
     if not analysis.get("words"):
         raise LafalInputError("The timings have no words to bring to life.")
     syls = phrasing.syllables(analysis)
