@@ -92,8 +92,9 @@ def syllables(analysis: dict) -> list[Syl]:
             ph = s.get("phonemes", [])
             nuc = [(q["start"], q["end"]) for q in ph if q["symbol"] in VOWELS]
             start, end = float(s["start"]), float(s["end"])
+            lips = [(q["start"], q["end"]) for q in ph if q["symbol"] in LIPS]
             out.append(Syl(k, start, end, nuc[0] if nuc else (start, end), j == si, ph_k, False, False,
-                           j == si and last, mark, word_cue, [(q["start"], q["end"]) for q in ph if q["symbol"] in LIPS]))
+                           j == si and last, mark, word_cue, lips))
     for i in range(1, len(out)):
         a, b = out[i - 1], out[i]
         if a.phrase != b.phrase:
