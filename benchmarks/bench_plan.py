@@ -13,7 +13,12 @@ checked): a line whose first phoneme starts an hour into its timings (the silent
 keys._lead_in), life() on short lines (its seven channels in one simplification), analyze.retime (a skeleton copy
 instead of copy.deepcopy).
 
-Run: python benchmarks/bench_plan.py [--base REV] [--lines 1000] [--no-base] [--second-only]
+First of all (issue 9.11, session 4): the add-on's per-line planning, analyze + strength (frames="none"), of
+2,000 distinct lines as benchmarks/bench_lines.py makes them: the code of BASE_LINES line by line, now line by
+line, and now in batches (coart.strength.animate_many_with), CPU ms per line, the same JSON checked for each line.
+
+Run: python benchmarks/bench_plan.py [--base REV] [--lines 1000] [--no-base] [--second-only] [--distinct 2000]
+     [--distinct-only]
 """
 from __future__ import annotations
 
@@ -42,15 +47,16 @@ SENTENCE = "aku mendapat kiriman kado ulang tahun dari ibu"
 LONG = " ".join(["saya makan nasi goreng di rumah makan padang"] * 12)   # 96 words
 
 
-def load_base(rev: str, tmp: str):
-    """(analyze module, coart package) of ``addon/core`` at git revision ``rev``, imported as ``lafal_base``."""
+def load_base(rev: str, tmp: str, name: str = "lafal_base"):
+    """(analyze module, coart package) of ``addon/core`` at git revision ``rev``, imported as ``name``."""
     blob = subprocess.run(["git", "-C", ROOT, "archive", rev, "addon/core"], check=True,
                           capture_output=True).stdout
     with tarfile.open(fileobj=io.BytesIO(blob)) as tar:
         tar.extractall(tmp)
-    os.rename(os.path.join(tmp, "addon", "core"), os.path.join(tmp, "lafal_base"))
+    os.rename(os.path.join(tmp, "addon", "core"), os.path.join(tmp, name))
+    os.rmdir(os.path.join(tmp, "addon"))
     sys.path.insert(0, tmp)
-    return importlib.import_module("lafal_base.analyze"), importlib.import_module("lafal_base.coart")
+    return importlib.import_module(f"{name}.analyze"), importlib.import_module(f"{name}.coart")
 
 
 def plan(mods, text):
@@ -212,16 +218,87 @@ def second_round(lines) -> int:
     return 0
 
 
+# --- issue 9.11, session 4: the add-on's per-line planning (analyze + strength, frames="none") of distinct lines ---
+
+BASE_LINES = "2fee2dd"   # the last commit before the batch planning (coart.strength.animate_many_with)
+SYLLABLES = ["ba", "ku", "di", "lo", "me", "sa", "ta", "ri", "no", "pe"]
+
+
+def distinct_lines(n: int) -> list[str]:
+    """benchmarks/bench_lines.py's lines (that file needs bpy): a 1-8 word piece of a Table-5 sentence plus the
+    line's own counter word, so no two lines are equal."""
+    with open(TABLE5, encoding="utf-8") as fh:
+        words = [ln.split() for ln in fh if ln.strip() and not ln.startswith("#")]
+    out = []
+    for i in range(n):
+        w = words[i % len(words)]
+        k = 1 + (i * 7) % 8
+        j = (i // len(words)) % max(1, len(w) - k + 1) if k < len(w) else 0
+        out.append(" ".join(w[j:j + k] + ["".join(SYLLABLES[int(d)] for d in str(i))]))
+    return out
+
+
+def lines_round(n: int, tmp: str, chunk: int = 100) -> int:
+    """Per-line CPU ms of analyze + strength over ``n`` distinct lines: the base (BASE_LINES, one animate_with per
+    line), now one animate_with per line, and now strength.animate_many_with on ``chunk`` lines at a time (what
+    the add-on's plan_lines can call); the three take turns a chunk at a time. Same JSON checked for every line."""
+    from addon.core.coart import strength as cur_strength
+    from addon.core.gcpause import no_gc
+    b_an, _ = load_base(BASE_LINES, tmp, "lafal_base_lines")
+    b_strength = importlib.import_module("lafal_base_lines.coart.strength")
+    lines = distinct_lines(n)
+    kw = dict(fps=24, frames="none")
+
+    def base(texts):
+        return [b_strength.animate_with(b_an.analyze(t), start_frame=1, **kw) for t in texts]
+
+    def one(texts):
+        return [cur_strength.animate_with(cur_analyze.analyze(t), start_frame=1, **kw) for t in texts]
+
+    def many(texts):
+        return cur_strength.animate_many_with([cur_analyze.analyze(t) for t in texts], start_frames=1, **kw)
+    for a in range(0, n, chunk):   # the same JSON for every line (and warm caches for the timing below)
+        part = lines[a:a + chunk]
+        want = [json.dumps(d, sort_keys=True) for d in base(part)]
+        for fn in (one, many):
+            if [json.dumps(d, sort_keys=True) for d in fn(part)] != want:
+                print(f"OUTPUT DIFFERS from {BASE_LINES} ({fn.__name__}) in lines {a}..{a + chunk}")
+                return 1
+    print(f"output identical to {BASE_LINES} on {n} distinct lines (strength, frames='none'), line by line and batched")
+    cpu = [0.0, 0.0, 0.0]
+    for a in range(0, n, chunk):
+        part = lines[a:a + chunk]
+        for k, fn in enumerate((base, one, many)):
+            with no_gc():   # as animate itself: the turns differ in the garbage they leave, not in the work
+                c0 = time.process_time()
+                fn(part)
+                cpu[k] += time.process_time() - c0
+    b, o, m = (x / n * 1e3 for x in cpu)
+    print(f"{n} distinct lines of 1-8 words + a counter word (bench_lines.distinct_lines), analyze + strength, "
+          f"fps 24, frames='none', CPU ms per line (taking turns {chunk} lines at a time):")
+    print(f"  base {BASE_LINES} (animate_with per line) {b:6.2f}   now animate_with per line {o:6.2f} (x{b / o:.2f})"
+          f"   now animate_many_with x{chunk} {m:6.2f} (x{b / m:.2f})")
+    return 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--base", default=BASE, help="git revision of the baseline (default: %(default)s)")
     ap.add_argument("--no-base", action="store_true", help="current code only")
     ap.add_argument("--lines", type=int, default=1000)
     ap.add_argument("--second-only", action="store_true", help="only the second round's comparisons")
+    ap.add_argument("--distinct", type=int, default=2000, help="distinct lines of the issue 9.11 round (0: skip)")
+    ap.add_argument("--distinct-only", action="store_true", help="only the issue 9.11 round (distinct lines)")
     args = ap.parse_args(argv)
     cur = (cur_analyze, cur_coart)
     if args.second_only:
         return second_round(short_lines(args.lines))
+    if args.distinct and not args.no_base:
+        with tempfile.TemporaryDirectory() as tmp:
+            status = lines_round(args.distinct, tmp)
+            sys.path.remove(tmp)
+        if status or args.distinct_only:
+            return status
     with tempfile.TemporaryDirectory() as tmp:
         base = None
         if not args.no_base:
