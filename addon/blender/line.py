@@ -161,6 +161,32 @@ def plan_from(req: LineRequest, analysis: dict, fps: float, sound_path: str = ""
 
 def plan(req: LineRequest, fps: float, frames: str = "weights") -> Plan:
     """``frames="none"``: no per-frame class weights (only viseme:<class> mapping rows read them)."""
+    p = timed(req, fps)
+    animation = _animate(p.analysis, fps, req.start_frame, dict(req.controls), frames, strength=bool(req.strength))
+    return with_animation(p, animation)
+
+
+def with_animation(p: Plan, animation: dict) -> Plan:
+    """The planned line with its animation (and the animation's warnings)."""
+    p.animation = animation
+    p.warnings = list(dict.fromkeys(p.warnings + list(animation.get("warnings") or [])))
+    return p
+
+
+def begin(req: LineRequest, fps: float, frames: str = "weights"):
+    """plan() up to the animation's keys: (Plan without animation, coart.Pending); ``with_animation(p,
+    coart.finish_many([...])[i])`` completes it (blender/cast.py plans a script this way: its keys together)."""
+    from ..core import coart
+    p = timed(req, fps)
+    kw = {k: v for k, v in dict(req.controls).items() if v is not None}
+    if req.strength:
+        from ..core.coart import strength as strength_mod
+        return p, strength_mod.begin_with(p.analysis, fps=fps, start_frame=req.start_frame, frames=frames, **kw)
+    return p, coart.begin(p.analysis, fps=fps, start_frame=req.start_frame, frames=frames, **kw)
+
+
+def timed(req: LineRequest, fps: float) -> Plan:
+    """The line's timings (text analysis, aligned recording or guide voice), its animation still None."""
     from ..core import analyze, audio
     text = (req.text or "").strip()
     if not text:
@@ -195,9 +221,7 @@ def plan(req: LineRequest, fps: float, frames: str = "weights") -> Plan:
         analysis = analyze.analyze(text, rate=req.rate, lexicon=lexicon)
         info.append("No recording and no guide voice: keys only, no sound strip.")
     warnings += list(analysis.get("warnings") or [])
-    animation = _animate(analysis, fps, req.start_frame, dict(req.controls), frames, strength=bool(req.strength))
-    warnings += list(animation.get("warnings") or [])
-    return Plan(req, analysis, animation, fps, sound_path, info, list(dict.fromkeys(warnings)))
+    return Plan(req, analysis, None, fps, sound_path, info, list(dict.fromkeys(warnings)))
 
 
 def _limits(obj) -> dict:
@@ -221,11 +245,15 @@ def curves_for(obj, p: Plan, rows) -> dict:
 GAP_S = 0.5  # silence between consecutive lines that have no start frame of their own
 
 
+def frames_for(rows) -> str:
+    """The per-frame class weights only feed viseme:<class> rows; without them the animation is far smaller."""
+    return "weights" if any(str(src).startswith(mapping.VISEME_PREFIX) for src, _, _ in rows) else "none"
+
+
 def plan_lines(reqs, fps: float, obj, rows, first_start: int, progress=None) -> list[tuple[Plan, dict]]:
     """Plan several lines (no scene change). A request whose ``start_frame`` is None follows the previous line
     after GAP_S seconds; ``progress(i)`` is called after each line."""
-    # the per-frame class weights only feed viseme:<class> rows; without them the animation is far smaller
-    frames = "weights" if any(str(src).startswith(mapping.VISEME_PREFIX) for src, _, _ in rows) else "none"
+    frames = frames_for(rows)
     plans, next_start, spans = [], first_start, []
     for i, req in enumerate(reqs):
         if req.start_frame is None:

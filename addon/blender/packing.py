@@ -40,10 +40,14 @@ def write_planned(scene, planned, run, counts: dict) -> list[dict]:
     for obj, _, p, _ in planned:
         k = (obj.name, str(p.request.line_id))
         seen[k] = seen.get(k, 0) + 1
-    for i, (obj, rows, p, curves) in enumerate(planned):
-        if run is None or counts.get(obj.name, 0) < pages.PACK_FROM or seen[(obj.name, str(p.request.line_id))] > 1:
-            continue
-        life = life_mod.make(obj, p) if obj.type == "MESH" and life_mod.wants_life(obj, p.request) else None
+    cand = [i for i, (obj, rows, p, curves) in enumerate(planned)
+            if run is not None and counts.get(obj.name, 0) >= pages.PACK_FROM
+            and seen[(obj.name, str(p.request.line_id))] == 1]
+    lives = _lives(planned, [i for i in cand if planned[i][0].type == "MESH"
+                             and life_mod.wants_life(planned[i][0], planned[i][2].request)])
+    for i in cand:
+        obj, rows, p, curves = planned[i]
+        life = lives.get(i)
         got = _packable(obj, p, curves, life)
         if got is not None:
             packs.setdefault(obj.name, []).append((i, got, life))
@@ -96,3 +100,31 @@ def _pack_heads(obj, lives) -> dict:
         life_pages.place(block, group, f"{group[0][0]} … {group[-1][0]}")
         done.update({str(lid): name for lid, *_ in group})
     return done
+
+
+LIFE_EVERY = 256   # lines whose life is made in one core call (core.life.life_many)
+
+
+def _lives(planned, at) -> dict:
+    """{index: the line's life} for the lines ``at``, made together (the same dicts as life.make one by one), only
+    the channels the face can show (no head control: no head channels; no blink/brow keys: none of those)."""
+    from ..core import life as core_life
+    out = {}
+    for j in range(0, len(at), LIFE_EVERY):
+        chunk = at[j:j + LIFE_EVERY]
+        by_obj = {}
+        for i in chunk:
+            by_obj.setdefault(planned[i][0].name, []).append(i)
+        for idx in by_obj.values():
+            obj = planned[idx[0]][0]
+            key = obj.data.shape_keys
+            shapes = {src for src, _, _ in life_mod.shape_rows(key.key_blocks.keys())} if key else set()
+            head = life_mod.head_control(obj) is not None
+            channels = [c for c in core_life.LIFE_CHANNELS if (c in core_life.HEAD_CHANNELS and head)
+                        or (c not in core_life.HEAD_CHANNELS and c in shapes)]
+            ps = [planned[i][2] for i in idx]
+            got = core_life.life_many([p.analysis for p in ps], fps=ps[0].fps,
+                                      start_frames=[p.request.start_frame for p in ps],
+                                      seeds=[life_mod.life_seed(obj, p.request) for p in ps], channels=channels)
+            out.update(zip(idx, got))
+    return out

@@ -1,0 +1,44 @@
+"""A script is planned in two phases (blender/cast.py: each line placed as soon as its end is known, the keys of
+many lines made together): the plans must be those of planning each line whole, one after the other."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+bpy = pytest.importorskip("bpy")
+
+from addon.blender import cast, line, mapping  # noqa: E402
+from conftest import channel_names, make_test_face  # noqa: E402
+
+TEXTS = ["mama memukul bebek di kebun", "apa kabar?", "saya makan nasi", "ibu pergi ke pasar pagi-pagi",
+         "buku baru itu mahal", "kami minum kopi", "tolong buka pintunya", "selamat pagi, Pak!", "ya", "tidak"]
+
+
+def _plans(monkeypatch, whole: bool, every: int):
+    bpy.ops.wm.read_homefile(use_empty=True)
+    obj = make_test_face("CastFace", keys=channel_names())
+    rows = line.mapped_rows(obj, mapping.automap(obj.data.shape_keys.key_blocks.keys(), mapping.AUTO))
+    items = [(line.LineRequest(f"l{i}", t, start_frame=None, strength=i % 3 != 0), obj, rows)
+             for i, t in enumerate(TEXTS * 3)]
+    items[4][0].start_frame = 30          # starts inside line l3: a warning
+    monkeypatch.setattr(cast, "FINISH_EVERY", every)
+    if whole:
+        monkeypatch.setattr(cast, "_has_edits", lambda obj, lid: True)   # every line planned whole
+    return cast.plan_cast(items, 24.0, 1)
+
+
+@pytest.mark.parametrize("every", [1, 4, 128])
+def test_two_phase_planning_gives_the_plans_of_whole_lines(monkeypatch, every):
+    whole = _plans(monkeypatch, True, every)
+    staged = _plans(monkeypatch, False, every)
+    assert len(whole) == len(staged) == 30
+    for (_, _, a, ca), (_, _, b, cb) in zip(whole, staged):
+        assert a.request.start_frame == b.request.start_frame
+        assert json.dumps(a.animation, sort_keys=True) == json.dumps(b.animation, sort_keys=True)
+        assert a.warnings == b.warnings
+        assert ca.keys() == cb.keys()
+        for k in ca:
+            assert np.array_equal(ca[k][0], cb[k][0]) and np.array_equal(ca[k][1], cb[k][1])
+    assert any("starts before" in w for w in staged[4][2].warnings)
