@@ -16,7 +16,7 @@ from addon.core.life import head, phrasing, prosody
 # several lines of the same length (pooled into one key simplification), a question, a negation, a long line
 LINES = ["halo", "saya", "kamu", "saya makan", "kamu minum", "Apa kabar? Baik, terima kasih.",
          "Saya tidak mau pergi!", "aku mendapat kiriman kado ulang tahun dari ibu",
-         " ".join(["saya makan nasi goreng di rumah makan padang"] * 4)]
+         " ".join(["saya makan nasi goreng di rumah makan padang"] * 6)]   # 370 frames: not pooled (keys.LEAD_IN)
 
 
 @pytest.fixture(scope="module")
@@ -35,6 +35,13 @@ def test_life_many_gives_the_dicts_of_life_line_by_line(analyses, fps):
     many = lifemod.life_many(analyses, fps=fps, start_frames=starts, seeds=seeds)
     one = [lifemod.life(a, fps=fps, start_frame=s, seed=d) for a, s, d in zip(analyses, starts, seeds)]
     assert [_json(d) for d in many] == [_json(d) for d in one]
+
+
+def test_life_many_in_chunks_of_lines_is_the_same(analyses, monkeypatch):
+    whole = lifemod.life_many(analyses, fps=24.0, start_frames=7, seeds=1)
+    monkeypatch.setattr(lifemod, "CHUNK", 2)
+    assert [_json(d) for d in lifemod.life_many(analyses, fps=24.0, start_frames=7, seeds=1)] == \
+        [_json(d) for d in whole]
 
 
 def test_life_many_with_one_value_for_all_lines_and_frames_before_zero(analyses):
@@ -88,10 +95,12 @@ def _same(a, b):
     return a.dtype == b.dtype and np.array_equal(a, b, equal_nan=True) and np.array_equal(np.signbit(a), np.signbit(b))
 
 
-@pytest.mark.parametrize("many", [1, 10 ** 6])
-def test_head_filter_of_many_series_is_the_numpy_scalar_loop_bit_for_bit(monkeypatch, many):
-    """As numpy columns (MANY=1) and in Python floats (MANY huge), every series as head._smooth_array gives it."""
+@pytest.mark.parametrize("many,cells", [(1, 1 << 19), (10 ** 6, 1 << 19), (1, 40)])
+def test_head_filter_of_many_series_is_the_numpy_scalar_loop_bit_for_bit(monkeypatch, many, cells):
+    """As numpy columns (MANY=1), in Python floats (MANY huge) and in small batches of columns (CELLS=40), every
+    series as head._smooth_array gives it."""
     monkeypatch.setattr(head, "MANY", many)
+    monkeypatch.setattr(head, "CELLS", cells)
     xs, alphas = _odd_series()
     got = head.smooth_many(xs, alphas)
     for x, a, y in zip(xs, alphas, got):

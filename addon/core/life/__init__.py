@@ -35,6 +35,7 @@ LIFE_CHANNELS = ("AU45_Blink", "AU1_InnerBrowRaiser", "AU2_OuterBrowRaiser", "AU
 HEAD_CHANNELS = LIFE_CHANNELS[4:]
 BROW_CHANNELS = LIFE_CHANNELS[1:4]
 TOLERANCE = {"Head_Pitch": 0.002, "Head_Yaw": 0.002, "Head_Roll": 0.002}   # radians; the others 0.01
+CHUNK = 1000   # lines life_many plans and finishes together (their prosody and curves are held until the keys)
 
 
 def prosody_of(analysis: dict, syls=None, audio=None) -> prosody.Prosody:
@@ -125,10 +126,15 @@ def _finish(lines: list, names: tuple) -> list[dict]:
     if any(n in names for n in HEAD_CHANNELS):
         for ln, hc in zip(lines, head.curves_many([(ln.pro, ln.t, ln.rng) for ln in lines])):
             ln.per.update(hc)
+    for ln in lines:
+        ln.pro = ln.t = None            # not needed any more: freed as the keys are made
     if not names:
         return [{"channels": {}, **ln.out} for ln in lines]
     tol = [TOLERANCE.get(n, 0.01) for n in names]
-    ys = [np.round(np.stack([ln.per[n] for n in names], axis=1), keymod.DECIMALS) for ln in lines]
+    ys = []
+    for ln in lines:
+        ys.append(np.round(np.stack([ln.per[n] for n in names], axis=1), keymod.DECIMALS))
+        ln.per = None
     groups: dict[int, list[int]] = {}
     # the lead-in shortcut looks at whole rows (all channels of a call): only lines too short for it are pooled
     lead_in = getattr(keymod, "LEAD_IN", 0)
@@ -143,6 +149,7 @@ def _finish(lines: list, names: tuple) -> list[dict]:
         else:
             y = np.concatenate([ys[i] for i in idx], axis=1)
             jobs.append((np.arange(n), y, np.zeros(y.shape, bool), tol * len(idx)))
+    del ys
     many = getattr(manykeys, "many_channel_keys", None) if len(jobs) > 1 else None
     done = many(jobs) if many else [keymod.all_channel_keys(*job) for job in jobs]
     ks: list = [None] * len(lines)
@@ -180,9 +187,14 @@ def life_many(analyses, fps=24.0, start_frames=1, seeds=0, channels=None) -> lis
     n = len(analyses)
     names = _wanted(channels)
     fps, starts, seeds = _each(fps, n, "fps"), _each(start_frames, n, "start frames"), _each(seeds, n, "seeds")
-    with no_gc():   # thousands of lines' syllables and keys alive at once (see core/gcpause.py)
-        lines = [_plan(a, f, s, d, None, None, None, names) for a, f, s, d in zip(analyses, fps, starts, seeds)]
-        return _finish(lines, names) if lines else []
+    out: list[dict] = []
+    with no_gc():   # thousands of lines' keys alive at once (see core/gcpause.py)
+        for c in range(0, n, CHUNK):
+            lines = [_plan(a, f, s, d, None, None, None, names)
+                     for a, f, s, d in zip(analyses[c:c + CHUNK], fps[c:c + CHUNK], starts[c:c + CHUNK],
+                                           seeds[c:c + CHUNK])]
+            out += _finish(lines, names)
+    return out
 
 
 def add_life(animation: dict, analysis: dict, seed: int = 0, audio=None) -> dict:

@@ -13,7 +13,8 @@ from .fastnp import clip as _clip
 from .params import params
 from .prosody import Prosody
 
-MANY = 16   # series from which the filter runs as numpy columns (below, Python floats are faster)
+MANY = 16          # series from which the filter runs as numpy columns (below, Python floats are faster)
+CELLS = 1 << 19    # samples (longest series x series) of one batch of columns: 4 MB
 
 
 def _alpha(dt: float, tau: float):
@@ -70,18 +71,30 @@ def _smooth_columns(xs: list, alphas: list) -> list:
 
 
 def smooth_many(xs: list, alphas: list) -> list:
-    """[smooth(x) for x in xs] with each series' filter coefficient a = 1 - exp(-dt / tau), bit for bit."""
+    """[smooth(x) for x in xs] with each series' filter coefficient a = 1 - exp(-dt / tau), bit for bit.
+    Float64 series go as numpy columns in batches of similar length (longest first) of at most CELLS samples
+    (bounded memory: one long line among thousands of short ones does not pad them all to its length); a batch
+    that would hold fewer than MANY series runs in Python floats."""
     out = list(xs)
-    cols = [j for j, x in enumerate(xs) if len(x) and x.dtype == np.float64]
+    cols = []
     for j, x in enumerate(xs):
         if len(x) and x.dtype != np.float64:
             out[j] = _smooth_array(x, alphas[j])
-    if len(cols) >= MANY:
-        for j, y in zip(cols, _smooth_columns([xs[j] for j in cols], [alphas[j] for j in cols])):
-            out[j] = y
-    else:
-        for j in cols:
+        elif len(x):
+            cols.append(j)
+    cols.sort(key=lambda j: -len(xs[j]))
+    k = 0
+    while k < len(cols):
+        width = CELLS // len(xs[cols[k]])
+        batch = cols[k:k + width]
+        if len(batch) >= MANY:
+            for j, y in zip(batch, _smooth_columns([xs[j] for j in batch], [alphas[j] for j in batch])):
+                out[j] = y
+            k += len(batch)
+        else:
+            j = cols[k]
             out[j] = np.array(_smooth_floats(xs[j].tolist(), float(alphas[j])))
+            k += 1
     return out
 
 
