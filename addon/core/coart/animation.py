@@ -30,12 +30,30 @@ def _scaled(unit: str, controls: Controls) -> np.ndarray:
     return out
 
 
+@functools.lru_cache(maxsize=64)
+def _target_table(controls: Controls) -> dict:
+    return {}
+
+
+def _target_of(controls: Controls):
+    """unit -> _scaled(unit, controls) through a plain dict per controls: the passes ask for targets a few dozen
+    times a line, and each lru_cache look-up with the controls as key hashes all of their fields."""
+    table = _target_table(controls)
+
+    def target_of(unit: str) -> np.ndarray:
+        out = table.get(unit)
+        if out is None:
+            out = table[unit] = _scaled(unit, controls)
+        return out
+    return target_of
+
+
 def run_passes(analysis: dict, fps: float, start_frame: int, controls: Controls, keep_blended: bool = True, *,
                gains: dict | None = None) -> dict:
     """All passes; returns the intermediate results (for tests and the report; "blended", the values before the
     constraints, is None unless ``keep_blended``). ``gains``: strength.syllable_gains(...) (F, issue 13)."""
     timed, plan, ctx = _front(analysis, fps, start_frame, controls)
-    scaled = functools.partial(_scaled, controls=controls)
+    scaled = _target_of(controls)
     if gains is None and not keep_blended:   # a long silent lead-in is not computed (coart/leadin.py, S)
         margin = _Chunks(timed, plan, ctx, controls, 0).margin
         g = leadin.gap(plan, ctx, controls, margin)
@@ -204,7 +222,7 @@ def _later_passes(pending: list) -> None:
     for p in pending:
         by_controls.setdefault(p.later[3], []).append(p)
     for c, group in by_controls.items():
-        scaled = functools.partial(_scaled, controls=c)
+        scaled = _target_of(c)
         blended = blend_many([(p.later[1].segments, p.later[2]) for p in group], controls=c, target_of=scaled)
         for p, values in zip(group, blended):
             timed, plan, ctx, _, gains = p.later

@@ -120,8 +120,26 @@ class Pull(NamedTuple):
     rules: list[ChannelRule]
 
 
+@functools.lru_cache(maxsize=None)
+def _columns(rule_list: tuple):
+    """(channels, at_most mask, at_least mask) of a class's rules, or None when a channel has two rules (then
+    they apply one after the other)."""
+    cols = [j for j, _ in rule_list]
+    if len(set(cols)) != len(cols):
+        return None
+    return (np.array(cols), np.array([r == "at_most" for _, r in rule_list]),
+            np.array([r == "at_least" for _, r in rule_list]))
+
+
 def pull(values: np.ndarray, p: Pull, amount=None) -> None:
     """Apply the rules of ``p`` on its rows, in place; ``amount`` (per row) pulls only part of the way."""
+    both = _columns(tuple(p.rules)) if amount is None else None
+    if both is not None:   # all the rules' channels at once: per element the same min / max / goal
+        cols, at_most, at_least = both
+        at = np.ix_(p.rows, cols)
+        now, goal = values[at], p.goal[:, cols]
+        values[at] = np.where(at_most, np.minimum(now, goal), np.where(at_least, np.maximum(now, goal), goal))
+        return
     for j, rule in p.rules:
         now = values[p.rows, j]
         goal = p.goal[:, j]
@@ -155,8 +173,7 @@ def mark_contacts(class_weights: np.ndarray, mandatory: np.ndarray, pulls) -> No
     for p in pulls:
         class_weights[p.rows] = 0.0
         class_weights[p.rows, p.viseme] = 1.0
-        for j, _ in p.rules:
-            mandatory[p.rows, j] = True
+        mandatory[np.ix_(p.rows, [j for j, _ in p.rules])] = True
 
 
 class Result(NamedTuple):
