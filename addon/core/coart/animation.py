@@ -237,4 +237,5 @@ def animate_many(analyses, fps: float = 24.0, start_frames=1, frames: str = "wei
     per line, or one for all), the same dicts, made faster: the keys of all lines together."""
     analyses = list(analyses)
     starts = [start_frames] * len(analyses) if isinstance(start_frames, (int, float)) else list(start_frames)
-    return finish_many([begin(a, fps, s, frames, **controls) for a, s in zip(analyses, starts, strict=True)])
+    with no_gc():   # once for the batch (the collector re-enabled after each line runs over all lines before it)
+        return finish_many([begin(a, fps, s, frames, **controls) for a, s in zip(analyses, starts, strict=True)])

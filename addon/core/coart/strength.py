@@ -162,8 +162,10 @@ def animate_many_with(analyses, *, fps: float, start_frames, frames: str = "weig
     from . import finish_many
     analyses = list(analyses)
     starts = [start_frames] * len(analyses) if isinstance(start_frames, (int, float)) else list(start_frames)
-    return finish_many([begin_with(a, fps=fps, start_frame=s, frames=frames, **controls)
-                        for a, s in zip(analyses, starts, strict=True)])
+    from ..gcpause import no_gc
+    with no_gc():   # once for the batch, as coart.animate_many
+        return finish_many([begin_with(a, fps=fps, start_frame=s, frames=frames, **controls)
+                            for a, s in zip(analyses, starts, strict=True)])
 
 
 def format_range(strength: dict) -> str:

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from math import isfinite
 
 from .. import phonemes
 from ..errors import LafalInputError
@@ -55,7 +56,10 @@ def read(analysis) -> list[Timed]:
         sym = p["symbol"]
         if sym not in inv:
             raise LafalInputError(f"The timings contain an unknown phoneme symbol {sym!r}.")
-        start, end = _time(p.get("start"), f"start for {sym!r}"), _time(p.get("end"), f"end for {sym!r}")
+        start, end = p.get("start"), p.get("end")
+        # a finite float as it is (what _time returns for it); anything else through _time and its message
+        start = start if type(start) is float and isfinite(start) else _time(start, f"start for {sym!r}")
+        end = end if type(end) is float and isfinite(end) else _time(end, f"end for {sym!r}")
         if start < 0 or end < start:
             raise LafalInputError(f"The phoneme {sym!r} has an impossible interval {start:g}–{end:g} s.")
         if start < last_end - 1e-3:
