@@ -24,6 +24,7 @@ from .core import tables
 from .core.coart.controls import control_specs
 from .core.commands import OneLineParser, quiet_broken_pipe
 from .core.errors import LafalError
+from .core.gcpause import no_gc
 
 
 
@@ -260,9 +261,10 @@ def _plan_write_save(args, scene, obj, rows, shots, engine, resolution, audio_di
                              lexicon=args.lexicon) for s in shots]
     run = transaction.Run(scene, reqs)   # before planning: a run that fails takes its guide voices back too
     try:
-        planned = _plan(args, reqs, shots, fps, obj, rows)
-        # one transaction: a shot failing while it is written (or Ctrl-C) takes back every shot (transaction.py)
-        results = transaction.write_lines(scene, planned, run)
+        with no_gc():   # every shot's plan is held until the write: a collection would walk them all (ui/job.py)
+            planned = _plan(args, reqs, shots, fps, obj, rows)
+            # one transaction: a shot failing while it is written (or Ctrl-C) takes back every shot (transaction.py)
+            results = transaction.write_lines(scene, planned, run)
     except (LafalError, BadInput):
         run.rollback()
         raise

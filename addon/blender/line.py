@@ -250,24 +250,34 @@ def frames_for(rows) -> str:
     return "weights" if any(str(src).startswith(mapping.VISEME_PREFIX) for src, _, _ in rows) else "none"
 
 
-def plan_lines(reqs, fps: float, obj, rows, first_start: int, progress=None) -> list[tuple[Plan, dict]]:
+def plan_lines(reqs, fps: float, obj, rows, first_start: int, progress=None, staged: bool = True) \
+        -> list[tuple[Plan, dict]]:
     """Plan several lines (no scene change). A request whose ``start_frame`` is None follows the previous line
-    after GAP_S seconds; ``progress(i)`` is called after each line."""
+    after GAP_S seconds; ``progress(i)`` is called after each line. ``staged``: in two phases
+    (blender/staging.py), the same plans as one line at a time (``staged=False``)."""
+    from . import staging
     frames = frames_for(rows)
+    stage = staging.Stager(fps) if staged else None
     plans, next_start, spans = [], first_start, []
     for i, req in enumerate(reqs):
         if req.start_frame is None:
             req.start_frame = next_start
-        p = plan(req, fps, frames)
-        timings_store.carry_edits(obj, p)   # the animator's stored edits onto the new timings (issue 12)
-        curves = curves_for(obj, p, rows)
-        end = max(float(f.max()) for f, _ in curves.values())
+        if stage is not None:
+            end = stage.add(req, obj, rows)
+            p = stage.out[-1][2]
+        else:
+            p = plan(req, fps, frames)
+            timings_store.carry_edits(obj, p)   # the animator's stored edits onto the new timings (issue 12)
+            curves = curves_for(obj, p, rows)
+            end = max(float(f.max()) for f, _ in curves.values())
+            plans.append((p, curves))
         dur_end = req.start_frame + p.analysis.get("duration", 0) * fps
         spans.append((req.start_frame, dur_end, i))
         next_start = int(math.ceil(max(end, dur_end) + GAP_S * fps))
-        plans.append((p, curves))
         if progress is not None:
             progress(i + 1)
+    if stage is not None:
+        plans = [(p, c) for _, _, p, c in stage.done()]
     _warn_overlaps(plans, spans)
     return plans
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from ..blender import cast, line, packing, transaction
 from ..core.errors import LafalError
+from ..core.gcpause import no_gc
 
 BATCH = 8   # lines per step: a step stays short enough for Esc to answer promptly
 
@@ -44,7 +45,15 @@ class GenerateJob:
 
     def step(self, n: int = BATCH) -> bool:
         """Plan and write the next ``n`` lines. Returns True when the run is over (finished or failed); a
-        finished run is committed, a failed one taken back (``error`` holds the sentence)."""
+        finished run is committed, a failed one taken back (``error`` holds the sentence).
+
+        The garbage collector waits until the step ends: the core pauses it while it builds each line, and
+        every time it came back on it walked every plan held so far (all lines are planned before the first
+        write): 0.6 ms a line at 2,000 lines, growing with the script (core/gcpause.py)."""
+        with no_gc():
+            return self._step(n)
+
+    def _step(self, n: int) -> bool:
         batch = self.items[self.pos:self.pos + n]
         try:
             planned = cast.plan_cast(batch, self.fps, self.next_start)

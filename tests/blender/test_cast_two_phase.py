@@ -9,7 +9,7 @@ import pytest
 
 bpy = pytest.importorskip("bpy")
 
-from addon.blender import cast, line, mapping  # noqa: E402
+from addon.blender import cast, line, mapping, staging  # noqa: E402
 from conftest import channel_names, make_test_face  # noqa: E402
 
 TEXTS = ["mama memukul bebek di kebun", "apa kabar?", "saya makan nasi", "ibu pergi ke pasar pagi-pagi",
@@ -23,9 +23,9 @@ def _plans(monkeypatch, whole: bool, every: int):
     items = [(line.LineRequest(f"l{i}", t, start_frame=None, strength=i % 3 != 0), obj, rows)
              for i, t in enumerate(TEXTS * 3)]
     items[4][0].start_frame = 30          # starts inside line l3: a warning
-    monkeypatch.setattr(cast, "FINISH_EVERY", every)
+    monkeypatch.setattr(staging, "FINISH_EVERY", every)
     if whole:
-        monkeypatch.setattr(cast, "_has_edits", lambda obj, lid: True)   # every line planned whole
+        monkeypatch.setattr(staging, "has_edits", lambda obj, lid: True)   # every line planned whole
     return cast.plan_cast(items, 24.0, 1)
 
 
@@ -42,3 +42,25 @@ def test_two_phase_planning_gives_the_plans_of_whole_lines(monkeypatch, every):
         for k in ca:
             assert np.array_equal(ca[k][0], cb[k][0]) and np.array_equal(ca[k][1], cb[k][1])
     assert any("starts before" in w for w in staged[4][2].warnings)
+
+
+def test_one_face_planned_in_two_phases_gives_the_plans_of_whole_lines(monkeypatch):
+    bpy.ops.wm.read_homefile(use_empty=True)
+    obj = make_test_face("CastFace", keys=channel_names())
+    rows = line.mapped_rows(obj, mapping.automap(obj.data.shape_keys.key_blocks.keys(), mapping.AUTO))
+    monkeypatch.setattr(staging, "FINISH_EVERY", 3)
+
+    def reqs():
+        out = [line.LineRequest(f"s{i}", t, start_frame=None, strength=i % 2 == 0) for i, t in enumerate(TEXTS * 2)]
+        out[6].start_frame, out[7].blend = 20, "REPLACE"   # an explicit start inside earlier lines: warnings
+        return out
+    whole = line.plan_lines(reqs(), 24.0, obj, rows, 1, staged=False)
+    staged = line.plan_lines(reqs(), 24.0, obj, rows, 1)
+    assert len(whole) == len(staged) == 20
+    for (a, ca), (b, cb) in zip(whole, staged):
+        assert a.request.start_frame == b.request.start_frame
+        assert json.dumps(a.animation, sort_keys=True) == json.dumps(b.animation, sort_keys=True)
+        assert a.warnings == b.warnings
+        for k in ca:
+            assert np.array_equal(ca[k][0], cb[k][0]) and np.array_equal(ca[k][1], cb[k][1])
+    assert any("overlaps" in w for p, _ in staged for w in p.warnings)

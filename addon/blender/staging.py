@@ -1,0 +1,69 @@
+"""Planning many lines in two phases, the same plans as planning each line whole (issue 9.11).
+
+A line's end is known before its keys are made (coart.Pending.last_frame), so the next line can be placed at
+once; the keys of FINISH_EVERY lines are then made together (coart.finish_many), which costs a fraction of making
+them line by line. Rigs, 2D mouths and lines with the animator's stored edits (applied after the timings: the
+end may move) are planned whole. Used by line.plan_lines (one face) and cast.plan_cast (a cast of faces).
+"""
+from __future__ import annotations
+
+from ..core.errors import LafalInputError
+from . import targets, timings_store
+
+FINISH_EVERY = 128   # lines whose keys are made together (a pending line holds its per-frame arrays until then)
+
+
+def has_edits(obj, line_id) -> bool:
+    if timings_store.find(obj, line_id) is None:
+        return False
+    try:
+        rec = timings_store.load(obj, line_id)
+    except LafalInputError:
+        return True
+    return bool(rec and rec["edits"])
+
+
+class Stager:
+    """``add`` plans a line (whole, or up to its keys) and returns its last key's frame; ``out`` holds
+    [obj, rows, plan, curves] (curves None until finished); ``done()`` finishes the rest."""
+    def __init__(self, fps: float):
+        self.fps, self.out, self.pending, self.late = fps, [], [], {}
+
+    def add(self, req, obj, rows) -> float:
+        from . import line
+        if targets.is_other(obj) or has_edits(obj, req.line_id):
+            (p, curves), = line.plan_lines([req], self.fps, obj, rows, req.start_frame, staged=False)
+            self.out.append([obj, rows, p, curves])
+            return max(float(f.max()) for f, _ in curves.values())
+        p, pend = line.begin(req, self.fps, line.frames_for(rows))
+        last = pend.last_frame   # read now: a finished Pending lets go of its arrays
+        self.pending.append((len(self.out), pend))
+        self.out.append([obj, rows, p, None])
+        if len(self.pending) >= FINISH_EVERY:
+            self.finish()
+        return last
+
+    def warn(self, i: int, text: str) -> None:
+        """A warning for line ``i`` said after its animation's own (as when the line is planned whole)."""
+        if self.out[i][3] is not None:
+            self.out[i][2].warnings.append(text)
+        else:
+            self.late.setdefault(i, []).append(text)
+
+    def finish(self) -> None:
+        from ..core import coart
+        from . import line
+        if not self.pending:
+            return
+        docs = coart.finish_many([pend for _, pend in self.pending])
+        for (j, _), doc in zip(self.pending, docs):
+            obj, rows, p, _ = self.out[j]
+            line.with_animation(p, doc)
+            timings_store.carry_edits(obj, p)
+            self.out[j][3] = line.curves_for(obj, p, rows)
+            p.warnings += self.late.pop(j, [])
+        self.pending.clear()
+
+    def done(self) -> list[tuple]:
+        self.finish()
+        return [tuple(o) for o in self.out]
