@@ -34,6 +34,11 @@ animate() then writes the ANIMATION JSON: "version" (VERSION), fps, start_frame,
 contacts from the same contacts.py frames as step 4. Tuned constants and tolerances: tuning.py; the controls:
 controls.py from data/controls.tsv; viseme classes: phonemes.Viseme from data/visemes.tsv.
 
+Many lines (issue 9.11): animate_many() / strength.animate_many_with() give the list of one call per line, made
+together: begin() runs a line up to its keys (a Pending, its last key frame known), finish_many() makes the keys of
+all of them in a few simplifications (manykeys.py) and, for lines with strength and no frame weights, their
+dominance blends in one set of numpy calls (manyblend.py). animation.py holds animate() and run_passes().
+
 animation_parts() gives the same document for a writer that encodes it a piece at a time (the CLI's
 `animate --json`, issue 9.12): steps 3-4 run on chunks of frames (_Chunks: each chunk's kept frames are bit for
 bit those of the whole clip), their results are kept rounded as step 5 and the frame weights read them (uint16),
