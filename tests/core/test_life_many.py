@@ -155,3 +155,19 @@ def test_a_shared_seed_sequence_draws_what_default_rng_draws():
         for _ in range(2):                      # the cached SeedSequence, a second time
             g = np.random.Generator(np.random.PCG64(lifemod._seed_sequence(seed)))
             assert np.array_equal(g.uniform(size=6), np.random.default_rng(seed).uniform(size=6))
+
+
+def test_a_short_line_alone_in_its_length_is_pooled_through_copies_with_the_same_keys(monkeypatch):
+    from addon.core.coart import manykeys
+    lines = [analyze(t) for t in ("halo", "saya makan", "aku")]
+    seen = []
+    real = manykeys.many_channel_keys
+
+    def spy(jobs):
+        seen.extend(job[1].shape[1] for job in jobs)
+        return real(jobs)
+    monkeypatch.setattr(manykeys, "many_channel_keys", spy)
+    many = lifemod.life_many(lines, fps=24.0, start_frames=[1, 40, 90], seeds=4)
+    assert any(c > len(lifemod.LIFE_CHANNELS) for c in seen)          # channels copied to pass keys.SMALL
+    one = [lifemod.life(a, fps=24.0, start_frame=s, seed=4) for a, s in zip(lines, [1, 40, 90])]
+    assert [_json(d) for d in many] == [_json(d) for d in one]

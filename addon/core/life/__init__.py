@@ -35,6 +35,7 @@ LIFE_CHANNELS = ("AU45_Blink", "AU1_InnerBrowRaiser", "AU2_OuterBrowRaiser", "AU
 HEAD_CHANNELS = LIFE_CHANNELS[4:]
 BROW_CHANNELS = LIFE_CHANNELS[1:4]
 TOLERANCE = {"Head_Pitch": 0.002, "Head_Yaw": 0.002, "Head_Roll": 0.002}   # radians; the others 0.01
+MAX_COPIES = 4   # copies of a small job's channels worth simplifying to pool it (see _finish)
 CHUNK = 1000   # lines life_many plans and finishes together (their prosody and curves are held until the keys)
 
 
@@ -142,20 +143,27 @@ def _finish(lines: list, names: tuple) -> list[dict]:
         n = len(ln.fr)
         groups.setdefault(n if len(lines) > 1 and 0 < n < lead_in else -1 - i, []).append(i)
     jobs = []
+    small = getattr(keymod, "SMALL", 0)
     for n, idx in groups.items():
-        if len(idx) == 1:
+        if n < 0:
             i = idx[0]
             jobs.append((lines[i].fr, ys[i], np.zeros(ys[i].shape, bool), tol))
-        else:
-            y = np.concatenate([ys[i] for i in idx], axis=1)
-            jobs.append((np.arange(n), y, np.zeros(y.shape, bool), tol * len(idx)))
+            continue
+        y = np.concatenate([ys[i] for i in idx], axis=1) if len(idx) > 1 else ys[idx[0]]
+        # a job this small would be simplified in Python floats, several times slower per channel than pooled
+        # with the others: copies of its channels (each simplified on its own, the copies' keys left unread)
+        # lift it over keys.SMALL
+        copies = small // y.size + 1 if y.size <= small else 1
+        if 1 < copies <= MAX_COPIES:
+            y = np.tile(y, (1, copies))
+        jobs.append((np.arange(n), y, np.zeros(y.shape, bool), tol * (y.shape[1] // len(names))))
     del ys
     many = getattr(manykeys, "many_channel_keys", None) if len(jobs) > 1 else None
     done = many(jobs) if many else [keymod.all_channel_keys(*job) for job in jobs]
     ks: list = [None] * len(lines)
     c = len(names)
     for (n, idx), got in zip(groups.items(), done):
-        if len(idx) == 1:
+        if n < 0:
             ks[idx[0]] = got
             continue
         for k, i in enumerate(idx):
