@@ -10,6 +10,8 @@ shape key: the eyes would stay shut). Tracks are found by their action's ``lafal
 """
 from __future__ import annotations
 
+import functools
+
 import bpy
 import numpy as np
 
@@ -28,6 +30,15 @@ def _rows():
 
 def shape_rows(key_names) -> list[tuple[str, str, float]]:
     """(channel, shape key, weight) for the life channels the mesh has keys for."""
+    return list(_shape_rows(tuple(key_names)))
+
+
+@functools.lru_cache(maxsize=64)   # asked for every line written: the same face, the same answer
+def _shape_rows(key_names: tuple) -> tuple:
+    return tuple(_find_shape_rows(key_names))
+
+
+def _find_shape_rows(key_names) -> list[tuple[str, str, float]]:
     names = set(key_names)
     out = []
     for row in _rows():

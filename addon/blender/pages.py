@@ -30,7 +30,7 @@ import bpy
 import numpy as np
 
 from . import compat
-from .fcurves import SMOOTHING_NONE, _enum_value
+from .fcurves import AUTO_CLAMPED, SMOOTHING_NONE, _enum_value
 
 PAGE_MARK = "\x1fpage"     # keys.LINE_PROP of a page's action (no line id a user types starts with \x1f)
 PAGE_PROP = "lafal_page"   # JSON [[line id, first, last, life first, life last], ...]
@@ -104,22 +104,23 @@ ZERO, FIRST, LAST = 1, 2, 3   # kinds of keys whose handles a page sets itself (
 
 
 def _channel_arrays(segments, zeros: bool = True):
-    """One channel's keys over the page: each line's keys, between a 0 key before and after it (``zeros``);
-    returns (x, y, kind) with kind ZERO / FIRST / LAST for the keys whose handles are set here."""
-    xs, ys, ks = [], [], []
-    for f, v in segments:
-        f, v = np.asarray(f, float), np.asarray(v, float)
-        k = np.zeros(len(f), np.int8)
-        k[0], k[-1] = FIRST, LAST
-        if zeros:
-            xs += [[f[0] - 1.0], f, [f[-1] + 1.0]]
-            ys += [[0.0], v, [0.0]]
-            ks += [[ZERO], k, [ZERO]]
-        else:
-            xs.append(f)
-            ys.append(v)
-            ks.append(k)
-    return np.concatenate(xs), np.concatenate(ys), np.concatenate(ks)
+    """One channel's keys over the page: each line's keys (at least two), between a 0 key before and after it
+    (``zeros``); returns (x, y, kind) with kind ZERO / FIRST / LAST for the keys whose handles are set here."""
+    lens = np.array([len(f) for f, _ in segments])
+    fx = np.concatenate([np.asarray(f, float) for f, _ in segments])
+    fy = np.concatenate([np.asarray(v, float) for _, v in segments])
+    pad = 2 if zeros else 0
+    at = np.concatenate([[0], np.cumsum(lens + pad)[:-1]]) + pad // 2   # where each line's first key goes
+    first_in = np.concatenate([[0], np.cumsum(lens)[:-1]])              # ... and where it is in fx
+    n = len(fx) + pad * len(segments)
+    x, y, kind = np.empty(n), np.zeros(n), np.zeros(n, np.int8)
+    idx = np.arange(len(fx)) + np.repeat(at - first_in, lens)
+    x[idx], y[idx] = fx, fy
+    kind[at], kind[at + lens - 1] = FIRST, LAST
+    if zeros:
+        x[at - 1], x[at + lens] = fx[first_in] - 1.0, fx[first_in + lens - 1] + 1.0
+        kind[at - 1] = kind[at + lens] = ZERO
+    return x, y, kind
 
 
 def _free_handles(x, y, kind):
@@ -138,30 +139,22 @@ def _free_handles(x, y, kind):
 
 
 def _fill(fc, x, y, kind):
+    """The keys of one page channel: auto-clamped handles, FREE ones (set here) on the ``kind`` keys; one
+    update() computes the auto-clamped handles and leaves the free ones as they are."""
     n = len(x)
     free = kind != 0
     kp = fc.keyframe_points
     kp.add(n)
-    co = np.empty(2 * n, dtype=np.float32)
-    co[0::2], co[1::2] = x, y
-    kp.foreach_set("co", co)
-    fc.update()   # sorts, auto-clamped handles everywhere (the free ones are set next)
-    hl = np.empty(2 * n, dtype=np.float32)
-    hr = np.empty(2 * n, dtype=np.float32)
-    kp.foreach_get("handle_left", hl)
-    kp.foreach_get("handle_right", hr)
-    lt = np.empty(n, dtype=np.int32)
-    rt = np.empty(n, dtype=np.int32)
-    kp.foreach_get("handle_left_type", lt)
-    kp.foreach_get("handle_right_type", rt)
-    fl, fr = _free_handles(x, y, kind)
-    hl.shape = hr.shape = (n, 2)
-    hl[free], hr[free] = fl[free], fr[free]
-    lt[free] = rt[free] = FREE
-    kp.foreach_set("handle_left_type", lt)
-    kp.foreach_set("handle_right_type", rt)
-    kp.foreach_set("handle_left", hl.ravel())
-    kp.foreach_set("handle_right", hr.ravel())
+    co = np.empty((n, 2), dtype=np.float32)
+    co[:, 0], co[:, 1] = x, y
+    kp.foreach_set("co", co.ravel())
+    hl, hr = _free_handles(x, y, kind)
+    hl[~free], hr[~free] = co[~free], co[~free]          # placeholders: update() sets the auto ones
+    types = np.where(free, FREE, AUTO_CLAMPED).astype(np.int32)
+    kp.foreach_set("handle_left_type", types)
+    kp.foreach_set("handle_right_type", types)
+    kp.foreach_set("handle_left", hl.astype(np.float32).ravel())
+    kp.foreach_set("handle_right", hr.astype(np.float32).ravel())
     fc.update()
     return fc
 
