@@ -86,6 +86,8 @@ def short_lines(count: int, rev: str) -> int:
             "base life() per line": lambda: [base.life(a, start_frame=s, **kw) for a, s in zip(analyses, starts)],
             "life() per line": lambda: [life(a, start_frame=s, **kw) for a, s in zip(analyses, starts)],
             "life_many(all lines)": lambda: life_many(analyses, fps=24.0, start_frames=starts, seeds=0),
+            "life_many, 256 a call": lambda: [d for j in range(0, count, 256) for d in life_many(
+                analyses[j:j + 256], fps=24.0, start_frames=starts[j:j + 256], seeds=0)],   # packing.LIFE_EVERY
             "life_many, no head": lambda: life_many(analyses, fps=24.0, start_frames=starts, seeds=0,
                                                     channels=LIFE_CHANNELS[:4]),
             "life_many, head only": lambda: life_many(analyses, fps=24.0, start_frames=starts, seeds=0,
@@ -99,7 +101,8 @@ def short_lines(count: int, rev: str) -> int:
                 outs[name] = fn()
                 best[name] = min(best[name], time.process_time() - c)
     ref = [json.dumps(d, sort_keys=True) for d in outs["base life() per line"]]
-    same = all(json.dumps(d, sort_keys=True) == r for name in ("life() per line", "life_many(all lines)")
+    same = all(json.dumps(d, sort_keys=True) == r
+               for name in ("life() per line", "life_many(all lines)", "life_many, 256 a call")
                for d, r in zip(outs[name], ref))
     for name, keep in (("life_many, no head", LIFE_CHANNELS[:4]), ("life_many, head only", HEAD_CHANNELS)):
         for d, r in zip(outs[name], ref):
