@@ -32,7 +32,7 @@ def _json(d):
 def test_life_many_gives_the_dicts_of_life_line_by_line(analyses, fps):
     starts = [1 + 97 * i for i in range(len(analyses))]
     seeds = [i % 4 for i in range(len(analyses))]
-    many = lifemod.life_many(analyses, fps=fps, start_frames=starts, seeds=seeds)
+    many = lifemod.life_many(analyses, fps=fps, start_frames=np.array(starts), seeds=seeds)
     one = [lifemod.life(a, fps=fps, start_frame=s, seed=d) for a, s, d in zip(analyses, starts, seeds)]
     assert [_json(d) for d in many] == [_json(d) for d in one]
 

@@ -180,7 +180,7 @@ def life(analysis: dict, fps: float = 24.0, start_frame: int = 1, seed: int = 0,
 
 
 def _each(value, n: int, what: str) -> list:
-    if isinstance(value, (list, tuple)):
+    if isinstance(value, (list, tuple, range, np.ndarray)):
         if len(value) != n:
             raise LafalInputError(f"life_many: {len(value)} {what} for {n} lines.")
         return list(value)
