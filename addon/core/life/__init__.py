@@ -183,14 +183,16 @@ def _each(value, n: int, what: str) -> list:
     if isinstance(value, (list, tuple, range, np.ndarray)):
         if len(value) != n:
             raise LafalInputError(f"life_many: {len(value)} {what} for {n} lines.")
-        return list(value)
+        # a numpy array as its Python numbers (round() of a numpy float rounds otherwise than Python's)
+        return value.tolist() if isinstance(value, np.ndarray) else list(value)
     return [value] * n
 
 
 def life_many(analyses, fps=24.0, start_frames=1, seeds=0, channels=None) -> list[dict]:
     """[life(a, fps=f, start_frame=s, seed=d, channels=channels) for each line], the same dicts, computed
     together (the head filter and the key simplification for all lines at once: several times faster per line).
-    ``fps``, ``start_frames``, ``seeds``: one value for all lines or a list with one per line."""
+    ``fps``, ``start_frames``, ``seeds``: one value for all lines or a list (tuple, range, numpy array: read as
+    Python numbers) with one per line."""
     analyses = list(analyses)
     n = len(analyses)
     names = _wanted(channels)
