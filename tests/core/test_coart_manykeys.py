@@ -1,6 +1,7 @@
 """Many lines planned in one call (coart.animate_many, strength.animate_many_with: their keys made together in
-coart/manykeys.py, and with strength and no frame weights their dominance blends in coart/manyblend.py) give exactly the dicts of one call per line, whatever path each line's keys take (short clip,
-long silent lead-in, pooled), so the add-on's batch of 10,000 lines keys as the lines would one by one."""
+coart/manykeys.py, and with strength and no frame weights their dominance blends in coart/manyblend.py) give
+exactly the dicts of one call per line, whatever path each line's keys take (short clip, long silent lead-in,
+pooled), so the add-on's batch of 10,000 lines keys as the lines would one by one."""
 from __future__ import annotations
 
 import json
@@ -75,3 +76,25 @@ def test_pooled_keys_equal_all_channel_keys_on_random_channels():
         jobs.append((np.arange(n, dtype=float) + trial, y, mand, tol))
     want = [keys.all_channel_keys(*j) for j in jobs]
     assert repr(manykeys.many_channel_keys(jobs)) == repr(want)   # repr: -0.0 is not 0.0
+
+
+def test_keys_outside_the_shared_floats_keep_each_channels_own_rounding():
+    """A block (or a pool of lines) with some values below 0 (life's head rotations): each channel's key values are
+    rounded_floats of its own kept values, as when the channels were written one by one — np.round's floats for a
+    channel with a value outside the table (a -0.0 stays), the table's for the others (a -0.0 there is 0.0)."""
+    rng = np.random.default_rng(5)
+    jobs = []
+    for trial in range(8):
+        n, c = 40 + 7 * trial, 16
+        y = np.clip(np.cumsum(rng.normal(0, 0.06, (n, c)), axis=0), 0, 1.3)
+        y[:3, 0] = -0.0                                   # in the table: -0.0 comes out as 0.0
+        y[:, 1] -= 0.2 if trial % 2 else 0.0              # below 0 on one channel of every other line
+        y[:4, 1] = -0.0                                   # ... and -0.0 there stays -0.0 when the row is off
+        jobs.append((np.arange(n, dtype=float), y, np.zeros((n, c), bool), 0.005))
+    for got_all in ([keys.all_channel_keys(*j) for j in jobs], manykeys.many_channel_keys(jobs)):
+        for (frames, y, _, _), got in zip(jobs, got_all):
+            for j, kl in enumerate(got):
+                idx = np.searchsorted(frames, [f for f, _ in kl])
+                kept = np.round(y[:, j], keys.DECIMALS)[idx]
+                want = keys.rounded_floats(kept, keys.DECIMALS, 2 * 10 ** keys.DECIMALS)
+                assert repr([v for _, v in kl]) == repr(want)

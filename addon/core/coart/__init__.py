@@ -62,7 +62,8 @@ from .controls import Controls, check_fps, make_controls
 from .frames import FrameContext
 from .report import format_report, report
 
-__all__ = ["animate", "animate_many", "begin", "finish_many", "Pending", "animation_parts", "report", "format_report", "Controls", "make_controls", "run_passes"]
+__all__ = ["animate", "animate_many", "begin", "finish_many", "Pending", "animation_parts", "report", "format_report",
+           "Controls", "make_controls", "run_passes"]
 
 
 # --- the same document for a writer that encodes it a piece at a time (CLI `animate --json`, issue 9.12) -------

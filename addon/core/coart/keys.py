@@ -313,6 +313,17 @@ def rounded_floats(y: np.ndarray, decimals: int, top: int) -> list:
     return list(map(float_table(decimals, top).__getitem__, codes.tolist()))
 
 
+def key_values(kept: np.ndarray, codes: np.ndarray, rows: np.ndarray, n_rows: int, top: int) -> list:
+    """The kept rounded values ``kept`` (codes rint(x * 10**DECIMALS), row of each ``rows`` of ``n_rows``) as
+    rounded_floats gives them row by row when some are outside [0, top]: np.round's floats, which are the shared
+    table's k / 10**DECIMALS except that np.round keeps a -0.0 — a row wholly inside the table gets 0.0 there."""
+    vals = np.round(kept, DECIMALS)
+    off = np.zeros(n_rows, dtype=bool)
+    off[rows[(codes < 0) | (codes > top)]] = True
+    vals[~off[rows] & (vals == 0)] = 0.0
+    return vals.tolist()
+
+
 def all_channel_keys(frames: np.ndarray, values: np.ndarray, mandatory: np.ndarray,
                      tolerance) -> list[list[list[float]]]:
     """Keys of every channel of ``values`` (n_frames, C): per channel a list of [frame, value] pairs.
@@ -347,15 +358,13 @@ def all_channel_keys(frames: np.ndarray, values: np.ndarray, mandatory: np.ndarr
 def _pairs_into(out: list, cols: list, y: np.ndarray, keep: np.ndarray, fr_obj: list, top: int) -> None:
     """out[j] = the [frame, value] keys of row k of the rounded ``y`` (block, n) kept by ``keep``, j = cols[k]."""
     codes = np.rint(y[keep] * 10.0 ** DECIMALS).astype(np.int64)   # what rounded_floats does, row by row
+    rows, at = keep.nonzero()
     if len(codes) and (codes.min() < 0 or codes.max() > top):       # outside the table: plain floats
-        for row, kp, j in zip(y, keep, cols):
-            idx = np.flatnonzero(kp)
-            out[j] = list(map(list, zip(map(fr_obj.__getitem__, idx.tolist()),
-                                        rounded_floats(row[idx], DECIMALS, top))))
-        return
+        vals = key_values(y[keep], codes, rows, len(y), top)
+    else:
+        vals = map(float_table(DECIMALS, top).__getitem__, codes.tolist())
     # all the block's keys at once: [frame, value] pairs in row order, then cut per channel
-    pairs = list(map(list, zip(map(fr_obj.__getitem__, keep.nonzero()[1].tolist()),
-                               map(float_table(DECIMALS, top).__getitem__, codes.tolist()))))
+    pairs = list(map(list, zip(map(fr_obj.__getitem__, at.tolist()), vals)))
     ends = keep.sum(axis=1).cumsum().tolist()
     for j, e0, e1 in zip(cols, [0] + ends, ends):
         out[j] = pairs[e0:e1]

@@ -64,17 +64,13 @@ def _run(pool: list, out: list) -> None:
         tol = np.concatenate([p[4] for p in pool])
         keep[live] = _simplify_ragged(ys[live], mand[live], lens[~const], tol[~const])
     codes = np.rint(ys[keep] * 10.0 ** DECIMALS).astype(np.int64)
-    if len(codes) and (codes.min() < 0 or codes.max() > top):   # a value outside the shared floats: line by line
-        a = 0
-        for i, frames, y, *_ in pool:
-            k = keep[a:a + y.size].reshape(y.shape)
-            a += y.size
-            out[i] = [None] * len(y)
-            keys._pairs_into(out[i], list(range(len(y))), y, k, np.asarray(frames, float).tolist(), top)
-        return
+    if len(codes) and (codes.min() < 0 or codes.max() > top):   # a value outside the shared floats (keys.py)
+        vals = keys.key_values(ys[keep], codes, np.repeat(np.arange(len(lens)), lens)[keep], len(lens), top)
+    else:
+        vals = map(keys.float_table(DECIMALS, top).__getitem__, codes.tolist())
     # every key of the pool at once: [frame, value] pairs in channel order, then cut per channel and line
     fr = np.concatenate([np.tile(np.asarray(p[1], float), len(p[2])) for p in pool])
-    pairs = list(map(list, zip(fr[keep].tolist(), map(keys.float_table(DECIMALS, top).__getitem__, codes.tolist()))))
+    pairs = list(map(list, zip(fr[keep].tolist(), vals)))
     cut = np.add.reduceat(keep, starts).cumsum().tolist()
     r = 0
     prev = 0
