@@ -24,7 +24,9 @@ from .core import tables
 from .core.coart.controls import control_specs
 from .core.commands import OneLineParser, quiet_broken_pipe
 from .core.errors import LafalError
+from .core import workers
 from .core.gcpause import no_gc
+from .ui.job import WORKERS_FROM
 
 
 
@@ -261,10 +263,16 @@ def _plan_write_save(args, scene, obj, rows, shots, engine, resolution, audio_di
                              lexicon=args.lexicon) for s in shots]
     run = transaction.Run(scene, reqs)   # before planning: a run that fails takes its guide voices back too
     try:
-        with no_gc():   # every shot's plan is held until the write: a collection would walk them all (ui/job.py)
-            planned = _plan(args, reqs, shots, fps, obj, rows)
-            # one transaction: a shot failing while it is written (or Ctrl-C) takes back every shot (transaction.py)
-            results = transaction.write_lines(scene, planned, run)
+        # many shots: their keys and life made in worker processes too (core/workers.py; None: here only)
+        pool = workers.Pool.start() if len(shots) >= WORKERS_FROM else None
+        try:
+            with no_gc():   # every shot's plan is held until the write: a collection would walk them all (ui/job.py)
+                planned = _plan(args, reqs, shots, fps, obj, rows, pool)
+                # one transaction: a shot failing while it is written (or Ctrl-C) takes back every shot
+                results = transaction.write_lines(scene, planned, run, pool)
+        finally:
+            if pool is not None:
+                pool.close()
     except (LafalError, BadInput):
         run.rollback()
         raise
@@ -288,7 +296,7 @@ def _plan_write_save(args, scene, obj, rows, shots, engine, resolution, audio_di
     return 0
 
 
-def _plan(args, reqs, shots, fps, obj, rows) -> list[tuple]:
+def _plan(args, reqs, shots, fps, obj, rows, pool=None) -> list[tuple]:
     """[(obj, rows, plan, curves)] of every shot (no scene change)."""
     if any(s.get("character") for s in shots):   # several characters: each shot on its speaker's face
         cast_of = {}
@@ -299,8 +307,8 @@ def _plan(args, reqs, shots, fps, obj, rows) -> list[tuple]:
                 line.validate_target(o)
                 cast_of[who] = (o, target_rows(o, args))
         return cast.plan_cast([(r, *cast_of[s.get("character") or obj.name]) for r, s in zip(reqs, shots)], fps,
-                              args.start_frame)
-    return [(obj, rows, p, c) for p, c in line.plan_lines(reqs, fps, obj, rows, args.start_frame)]
+                              args.start_frame, pool=pool)
+    return [(obj, rows, p, c) for p, c in line.plan_lines(reqs, fps, obj, rows, args.start_frame, pool=pool)]
 
 
 def _report(scene, results, planned, args) -> None:

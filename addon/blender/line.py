@@ -173,11 +173,11 @@ def with_animation(p: Plan, animation: dict) -> Plan:
     return p
 
 
-def begin(req: LineRequest, fps: float, frames: str = "weights"):
+def begin(req: LineRequest, fps: float, frames: str = "weights", analysed=None):
     """plan() up to the animation's keys: (Plan without animation, coart.Pending); ``with_animation(p,
     coart.finish_many([...])[i])`` completes it (blender/cast.py plans a script this way: its keys together)."""
     from ..core import coart
-    p = timed(req, fps)
+    p = timed(req, fps, analysed)
     kw = {k: v for k, v in dict(req.controls).items() if v is not None}
     if req.strength:
         from ..core.coart import strength as strength_mod
@@ -185,8 +185,10 @@ def begin(req: LineRequest, fps: float, frames: str = "weights"):
     return p, coart.begin(p.analysis, fps=fps, start_frame=req.start_frame, frames=frames, **kw)
 
 
-def timed(req: LineRequest, fps: float) -> Plan:
-    """The line's timings (text analysis, aligned recording or guide voice), its animation still None."""
+def timed(req: LineRequest, fps: float, analysed=None) -> Plan:
+    """The line's timings (text analysis, aligned recording or guide voice), its animation still None.
+    ``analysed``: a function giving the text's analysis made already (in a worker process, blender/staging.py),
+    called where the analysis would be made here (a bad line fails at the same point)."""
     from ..core import analyze, audio
     text = (req.text or "").strip()
     if not text:
@@ -196,7 +198,7 @@ def timed(req: LineRequest, fps: float) -> Plan:
     info, warnings = [], []
     sound_path = ""
     lexicon = None
-    if req.lexicon:
+    if req.lexicon and analysed is None:
         from ..core.lang.evowel import ELexicon
         lexicon = ELexicon(user_path=req.lexicon)   # LafalDataError with file and line when malformed
     if req.audio:
@@ -218,7 +220,7 @@ def timed(req: LineRequest, fps: float) -> Plan:
         analysis = audio.speak(analyze.analyze(text, rate=req.rate, lexicon=lexicon), sound_path, **kw)
         info.append(f"Guide voice written to {sound_path}.")
     else:
-        analysis = analyze.analyze(text, rate=req.rate, lexicon=lexicon)
+        analysis = analysed() if analysed is not None else analyze.analyze(text, rate=req.rate, lexicon=lexicon)
         info.append("No recording and no guide voice: keys only, no sound strip.")
     warnings += list(analysis.get("warnings") or [])
     return Plan(req, analysis, None, fps, sound_path, info, list(dict.fromkeys(warnings)))
@@ -250,14 +252,16 @@ def frames_for(rows) -> str:
     return "weights" if any(str(src).startswith(mapping.VISEME_PREFIX) for src, _, _ in rows) else "none"
 
 
-def plan_lines(reqs, fps: float, obj, rows, first_start: int, progress=None, staged: bool = True) \
-        -> list[tuple[Plan, dict]]:
+def plan_lines(reqs, fps: float, obj, rows, first_start: int, progress=None, staged: bool = True,
+               pool=None) -> list[tuple[Plan, dict]]:
     """Plan several lines (no scene change). A request whose ``start_frame`` is None follows the previous line
     after GAP_S seconds; ``progress(i)`` is called after each line. ``staged``: in two phases
     (blender/staging.py), the same plans as one line at a time (``staged=False``)."""
     from . import staging
     frames = frames_for(rows)
-    stage = staging.Stager(fps) if staged else None
+    stage = staging.Stager(fps, pool) if staged else None
+    if stage is not None:
+        stage.analyse_ahead(reqs)
     plans, next_start, spans = [], first_start, []
     for i, req in enumerate(reqs):
         if req.start_frame is None:

@@ -32,7 +32,7 @@ def _packable(obj, p, curves, life):
     return min(a for a, _ in ends), max(b for _, b in ends), curves, lcurves
 
 
-def write_planned(scene, planned, run, counts: dict) -> list[dict]:
+def write_planned(scene, planned, run, counts: dict, pool=None) -> list[dict]:
     """``planned`` = [(obj, rows, plan, curves)]; ``counts`` {object name: lines the whole run writes on it}."""
     out: list = [None] * len(planned)
     packs: dict[str, list] = {}
@@ -44,7 +44,7 @@ def write_planned(scene, planned, run, counts: dict) -> list[dict]:
             if run is not None and counts.get(obj.name, 0) >= pages.PACK_FROM
             and seen[(obj.name, str(p.request.line_id))] == 1]
     lives = _lives(planned, [i for i in cand if planned[i][0].type == "MESH"
-                             and life_mod.wants_life(planned[i][0], planned[i][2].request)])
+                             and life_mod.wants_life(planned[i][0], planned[i][2].request)], pool)
     for i in cand:
         obj, rows, p, curves = planned[i]
         life = lives.get(i)
@@ -105,11 +105,11 @@ def _pack_heads(obj, lives) -> dict:
 LIFE_EVERY = 256   # lines whose life is made in one core call (core.life.life_many)
 
 
-def _lives(planned, at) -> dict:
+def _lives(planned, at, pool=None) -> dict:
     """{index: the line's life} for the lines ``at``, made together (the same dicts as life.make one by one), only
     the channels the face can show (no head control: no head channels; no blink/brow keys: none of those)."""
     from ..core import life as core_life
-    out = {}
+    out, jobs = {}, []
     for j in range(0, len(at), LIFE_EVERY):
         chunk = at[j:j + LIFE_EVERY]
         by_obj = {}
@@ -123,8 +123,13 @@ def _lives(planned, at) -> dict:
             channels = [c for c in core_life.LIFE_CHANNELS if (c in core_life.HEAD_CHANNELS and head)
                         or (c not in core_life.HEAD_CHANNELS and c in shapes)]
             ps = [planned[i][2] for i in idx]
-            got = core_life.life_many([p.analysis for p in ps], fps=ps[0].fps,
-                                      start_frames=[p.request.start_frame for p in ps],
-                                      seeds=[life_mod.life_seed(obj, p.request) for p in ps], channels=channels)
-            out.update(zip(idx, got))
+            args = ([p.analysis for p in ps],)
+            kw = dict(fps=ps[0].fps, start_frames=[p.request.start_frame for p in ps],
+                      seeds=[life_mod.life_seed(obj, p.request) for p in ps], channels=channels)
+            if pool is not None:   # in a worker (core/workers.py): the same dicts
+                jobs.append((idx, pool.submit("core.life:life_many", *args, **kw)))
+            else:
+                out.update(zip(idx, core_life.life_many(*args, **kw)))
+    for idx, job in jobs:
+        out.update(zip(idx, pool.result(job)))
     return out

@@ -11,6 +11,7 @@ from ..core.errors import LafalInputError
 from . import targets, timings_store
 
 FINISH_EVERY = 128   # lines whose keys are made together (a pending line holds its per-frame arrays until then)
+ANALYSE_EVERY = 64   # lines analysed to a worker job
 
 
 def has_edits(obj, line_id) -> bool:
@@ -25,9 +26,13 @@ def has_edits(obj, line_id) -> bool:
 
 class Stager:
     """``add`` plans a line (whole, or up to its keys) and returns its last key's frame; ``out`` holds
-    [obj, rows, plan, curves] (curves None until finished); ``done()`` finishes the rest."""
-    def __init__(self, fps: float):
+    [obj, rows, plan, curves] (curves None until finished); ``done()`` finishes the rest.
+
+    ``pool`` (core.workers.Pool): the keys of each chunk are made in a worker while the next lines are placed
+    here; the results are the same (the core's pure functions), taken in order."""
+    def __init__(self, fps: float, pool=None):
         self.fps, self.out, self.pending, self.late = fps, [], [], {}
+        self.pool, self.jobs, self.got = pool, [], {}
 
     def add(self, req, obj, rows) -> float:
         from . import line
@@ -35,13 +40,43 @@ class Stager:
             (p, curves), = line.plan_lines([req], self.fps, obj, rows, req.start_frame, staged=False)
             self.out.append([obj, rows, p, curves])
             return max(float(f.max()) for f, _ in curves.values())
-        p, pend = line.begin(req, self.fps, line.frames_for(rows))
+        p, pend = line.begin(req, self.fps, line.frames_for(rows), self._analysed(req))
         last = pend.last_frame   # read now: a finished Pending lets go of its arrays
         self.pending.append((len(self.out), pend))
         self.out.append([obj, rows, p, None])
         if len(self.pending) >= FINISH_EVERY:
             self.finish()
         return last
+
+    def analyse_ahead(self, reqs) -> None:
+        """With a pool: the analyses of the plain-text lines ``reqs`` (no recording, no guide voice) are made in
+        the workers, ANALYSE_EVERY to a job, before the lines are placed here."""
+        if self.pool is None:
+            return
+        self.ahead, self.ahead_jobs = {}, []
+        plain = [r for r in reqs if not r.audio and not r.guide_voice and (r.text or "").strip()]
+        for j in range(0, len(plain), ANALYSE_EVERY):
+            chunk = plain[j:j + ANALYSE_EVERY]
+            job = self.pool.submit("core.workers:analyze_texts",
+                                   [((r.text or "").strip(), r.rate, r.lexicon or "") for r in chunk])
+            for k, r in enumerate(chunk):
+                self.ahead[id(r)] = (job, k)
+
+    def _analysed(self, req):
+        """None, or a function giving the line's analysis from its worker job (raising the line's error)."""
+        hit = getattr(self, "ahead", {}).get(id(req))
+        if hit is None:
+            return None
+        job, k = hit
+
+        def get():
+            if job not in self.got:
+                self.got[job] = self.pool.result(job)
+            ok, value = self.got[job][k]
+            if not ok:
+                raise value
+            return value
+        return get
 
     def warn(self, i: int, text: str) -> None:
         """A warning for line ``i`` said after its animation's own (as when the line is planned whole)."""
@@ -52,18 +87,27 @@ class Stager:
 
     def finish(self) -> None:
         from ..core import coart
-        from . import line
         if not self.pending:
             return
-        docs = coart.finish_many([pend for _, pend in self.pending])
-        for (j, _), doc in zip(self.pending, docs):
+        at = [j for j, _ in self.pending]
+        if self.pool is not None:
+            self.jobs.append((at, self.pool.submit("core.coart:finish_many", [pend for _, pend in self.pending])))
+        else:
+            self._finished(at, coart.finish_many([pend for _, pend in self.pending]))
+        self.pending = []
+
+    def _finished(self, at, docs) -> None:
+        from . import line
+        for j, doc in zip(at, docs):
             obj, rows, p, _ = self.out[j]
             line.with_animation(p, doc)
             timings_store.carry_edits(obj, p)
             self.out[j][3] = line.curves_for(obj, p, rows)
             p.warnings += self.late.pop(j, [])
-        self.pending.clear()
 
     def done(self) -> list[tuple]:
         self.finish()
+        for at, job in self.jobs:
+            self._finished(at, self.pool.result(job))
+        self.jobs = []
         return [tuple(o) for o in self.out]

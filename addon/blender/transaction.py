@@ -449,7 +449,7 @@ class Run:
                     txt.write(body)
 
 
-def write_lines(scene, planned, run: Run | None = None) -> list[dict]:
+def write_lines(scene, planned, run: Run | None = None, pool=None) -> list[dict]:
     """``planned`` = [(obj, rows, plan, curves)] written as one run: every line, or (on any failure, Ctrl-C
     included) none and the scene as before; the exception is raised again. ``run``: one made before planning
     (``Run(scene, reqs)``), so that the guide voices spoken for a run that fails go too."""
@@ -461,7 +461,7 @@ def write_lines(scene, planned, run: Run | None = None) -> list[dict]:
         counts: dict[str, int] = {}
         for o, _, _, _ in planned:
             counts[o.name] = counts.get(o.name, 0) + 1
-        out = packing.write_planned(scene, planned, run, counts)   # run.failed_line: the line being written
+        out = packing.write_planned(scene, planned, run, counts, pool=pool)   # run.failed_line: the line being written
     except BaseException:
         run.rollback()
         raise

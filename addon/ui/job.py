@@ -10,9 +10,11 @@ from __future__ import annotations
 
 from ..blender import cast, line, packing, transaction
 from ..core.errors import LafalError
+from ..core import workers
 from ..core.gcpause import no_gc
 
 BATCH = 8   # lines per step: a step stays short enough for Esc to answer promptly
+WORKERS_FROM = 256   # a step of this many lines makes its keys and life in worker processes (core/workers.py)
 
 
 def why(exc: BaseException) -> str:
@@ -31,6 +33,7 @@ class GenerateJob:
         self.run = transaction.Run(scene, [req for req, _, _ in items])
         self._begun = False
         self.current = None                # the line being written
+        self.pool = None                   # core.workers.Pool of a big step (its keys and life made on every core)
         self.counts: dict[str, int] = {}   # object name → lines the run writes on it (runs of many are packed)
         for _, obj, _ in items:
             self.counts[obj.name] = self.counts.get(obj.name, 0) + 1
@@ -51,17 +54,31 @@ class GenerateJob:
         every time it came back on it walked every plan held so far (all lines are planned before the first
         write): 0.6 ms a line at 2,000 lines, growing with the script (core/gcpause.py)."""
         with no_gc():
-            return self._step(n)
+            if self.pool is None and len(self.items[self.pos:self.pos + n]) >= WORKERS_FROM:
+                self.pool = workers.Pool.start()   # None: one core, LAFAL_WORKERS=0, or no interpreter to start
+            try:
+                over = self._step(n)
+            except BaseException:
+                self._close_pool()
+                raise
+            if over or n < WORKERS_FROM:
+                self._close_pool()
+            return over
+
+    def _close_pool(self) -> None:
+        if self.pool is not None:
+            self.pool.close()
+            self.pool = None
 
     def _step(self, n: int) -> bool:
         batch = self.items[self.pos:self.pos + n]
         try:
-            planned = cast.plan_cast(batch, self.fps, self.next_start)
+            planned = cast.plan_cast(batch, self.fps, self.next_start, pool=self.pool)
             if not self._begun:   # after the first plans (bad input fails there), before the first write
                 self._begun = True
                 self.run.begin([(obj, req.line_id) for req, obj, _ in self.items])
             self.current = planned[0][2].request.line_id if planned else None
-            results = packing.write_planned(self.scene, planned, self.run, self.counts)
+            results = packing.write_planned(self.scene, planned, self.run, self.counts, pool=self.pool)
             self.current = None
             for (obj, rows, p, curves), res in zip(planned, results):
                 self.results.append(res)

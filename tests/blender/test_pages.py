@@ -255,3 +255,38 @@ def test_head_motion_of_packed_lines_plays_as_on_its_own_tracks(ui, monkeypatch)
     assert sorted(life.line_ids(rig)) == sorted(f"sc.{i + 1}" for i in range(len(TEXTS)))
     assert bpy.ops.lafal.clear(all_lines=True) == {"FINISHED"}
     assert not life.line_ids(rig) and not len(rig.animation_data.nla_tracks)
+
+
+def test_a_run_with_worker_processes_writes_the_same_keys(ui, packed, monkeypatch):
+    from addon.ui import job
+    monkeypatch.setattr(job, "WORKERS_FROM", 2)
+    texts = TEXTS * 3
+    monkeypatch.setenv("LAFAL_WORKERS", "0")
+    obj = _face()
+    _generate(obj, texts)
+    here = _values(obj)
+    bpy.ops.wm.read_homefile(use_empty=True)
+    monkeypatch.setenv("LAFAL_WORKERS", "2")
+    started = []
+    real = job.workers.Pool.start
+    monkeypatch.setattr(job.workers.Pool, "start", classmethod(lambda cls, n=None: started.append(real(n)) or started[-1]))
+    obj = _face()
+    _generate(obj, texts)
+    assert started and started[0] is not None       # the workers did run
+    assert np.abs(_values(obj) - here).max() == 0.0
+
+
+def test_a_bad_line_among_many_fails_the_same_with_worker_processes(ui, monkeypatch):
+    from addon.ui import job
+    monkeypatch.setattr(job, "WORKERS_FROM", 2)
+    texts = TEXTS * 2 + ["?!"] + TEXTS
+    said = []
+    for n in ("0", "2"):
+        monkeypatch.setenv("LAFAL_WORKERS", n)
+        bpy.ops.wm.read_homefile(use_empty=True)
+        obj = _face()
+        with pytest.raises(RuntimeError) as err:
+            _generate(obj, texts)
+        said.append(str(err.value))
+        assert not keys.line_ids(obj.data.shape_keys)          # nothing was written
+    assert said[0] == said[1] and "punctuation" in said[0]

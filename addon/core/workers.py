@@ -1,0 +1,199 @@
+"""Worker processes for the core's batch work: a long script's keys and life made on every core (issue 9.11).
+
+Why not multiprocessing: its spawn start re-imports the caller's ``__main__`` in every child, and a pipeline
+script without an ``if __name__ == "__main__"`` guard (or Blender's own main) must never run twice. Here each
+worker is ``sys.executable -c BOOT``: it makes the add-on's package importable without running its
+``__init__`` (which imports bpy), then answers jobs read from its stdin — (job id, "module:function", args)
+pickled with a length prefix — with (job id, ok, result or message). Only the core's pure functions are called
+there, so a job gives exactly what it gives in-process (same input, same output); the order of results is the
+order of the jobs, whatever worker ran them.
+
+``Pool.start(n)`` returns None when workers cannot be had (one core, ``LAFAL_WORKERS=0``, an interpreter that
+does not start or answer): callers then do the work themselves.
+"""
+from __future__ import annotations
+
+import os
+import pickle
+import queue
+import struct
+import subprocess
+import sys
+import threading
+
+PACKAGE = __name__.rsplit(".", 2)[0]                 # "addon", or bl_ext.user_default.lafal in Blender
+PACKAGE_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+BOOT = (
+    "import sys, types\n"
+    "name, path = sys.argv[1], sys.argv[2]\n"
+    "parts = name.split('.')\n"
+    "for i in range(1, len(parts) + 1):\n"
+    "    m = types.ModuleType('.'.join(parts[:i]))\n"
+    "    m.__path__ = [path] if i == len(parts) else []\n"
+    "    sys.modules.setdefault(m.__name__, m)\n"
+    "sys.modules[name].__path__ = [path]\n"
+    "import importlib\n"
+    "importlib.import_module(name + '.core.workers').serve()\n"
+)
+
+
+def _send(stream, obj) -> None:
+    data = pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
+    stream.write(struct.pack("<Q", len(data)))
+    stream.write(data)
+    stream.flush()
+
+
+def _recv(stream):
+    head = stream.read(8)
+    if len(head) < 8:
+        raise EOFError("the worker stopped")
+    (n,) = struct.unpack("<Q", head)
+    data = stream.read(n)
+    if len(data) < n:
+        raise EOFError("the worker stopped")
+    return pickle.loads(data)
+
+
+def serve() -> None:
+    """The worker's loop (run by BOOT): one job at a time until stdin closes."""
+    import importlib
+    out, inp = sys.stdout.buffer, sys.stdin.buffer
+    sys.stdout = sys.stderr          # a stray print must not break the protocol
+    while True:
+        try:
+            job_id, target, args, kwargs = _recv(inp)
+        except EOFError:
+            return
+        try:
+            mod, fn = target.split(":")
+            result = getattr(importlib.import_module(f"{PACKAGE}.{mod}"), fn)(*args, **kwargs)
+            _send(out, (job_id, True, result))
+        except Exception as exc:   # sent back as one sentence; the caller raises it
+            _send(out, (job_id, False, f"{type(exc).__name__}: {exc}"))
+
+
+def wanted(default: int | None = None) -> int:
+    """How many workers: LAFAL_WORKERS (0 = none), else the machine's cores (at most 4)."""
+    env = os.environ.get("LAFAL_WORKERS", "")
+    if env.strip().isdigit():
+        return int(env)
+    n = default if default is not None else min(os.cpu_count() or 1, 4)
+    return n if n > 1 else 0
+
+
+class Pool:
+    """n worker processes; ``submit`` queues a job, ``result`` waits for it (jobs run in any order)."""
+
+    def __init__(self, procs):
+        self.procs = procs
+        self.jobs: queue.Queue = queue.Queue()
+        self.done: dict[int, tuple] = {}
+        self.cond = threading.Condition()
+        self.next_id = 0
+        self.broken: str | None = None
+        self.threads = [threading.Thread(target=self._drive, args=(p,), daemon=True) for p in procs]
+        for t in self.threads:
+            t.start()
+
+    @classmethod
+    def start(cls, n: int | None = None):
+        n = wanted() if n is None else n
+        if n <= 0:
+            return None
+        procs = []
+        try:
+            for _ in range(n):
+                procs.append(subprocess.Popen([sys.executable, "-c", BOOT, PACKAGE, PACKAGE_DIR],
+                                              stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                              stderr=subprocess.DEVNULL))
+            for p in procs:   # each answers a ping before it gets work: a broken interpreter is found now
+                _send(p.stdin, (-1, "core.workers:ping", (), {}))
+                if _recv(p.stdout)[:2] != (-1, True):
+                    raise OSError("no answer")
+        except (OSError, EOFError, pickle.PickleError, ValueError):
+            for p in procs:
+                _kill(p)
+            return None
+        return cls(procs)
+
+    def _drive(self, proc) -> None:
+        while True:
+            item = self.jobs.get()
+            if item is None:
+                return
+            job_id = item[0]
+            try:
+                _send(proc.stdin, item)
+                got = _recv(proc.stdout)
+            except (OSError, EOFError, pickle.PickleError, ValueError) as exc:
+                got = (job_id, False, f"the worker stopped ({exc})")
+            with self.cond:
+                self.done[job_id] = got[1:]
+                self.cond.notify_all()
+
+    def submit(self, target: str, *args, **kwargs) -> int:
+        """Queue ``target`` ("module:function" under the package, e.g. "core.coart:finish_many")."""
+        with self.cond:
+            job_id = self.next_id
+            self.next_id += 1
+        self.jobs.put((job_id, target, args, kwargs))
+        return job_id
+
+    def result(self, job_id: int):
+        with self.cond:
+            while job_id not in self.done:
+                self.cond.wait()
+            ok, value = self.done.pop(job_id)
+        if not ok:
+            raise WorkerError(value)
+        return value
+
+    def close(self) -> None:
+        for _ in self.threads:
+            self.jobs.put(None)
+        for t in self.threads:
+            t.join(timeout=5)
+        for p in self.procs:
+            _kill(p)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+class WorkerError(RuntimeError):
+    """A job failed in a worker (its message is the worker's)."""
+
+
+def ping() -> bool:
+    return True
+
+
+def analyze_texts(items) -> list[tuple]:
+    """[(True, analysis) or (False, the exception)] for [(text, rate, lexicon path or "")]: a bad line's error
+    is raised by the caller when it reaches that line, as if it had analysed it itself."""
+    from .analyze import analyze
+    from .lang.evowel import ELexicon
+    lexicons, out = {}, []
+    for text, rate, lexicon in items:
+        try:
+            lex = None
+            if lexicon:
+                lex = lexicons.get(lexicon) or lexicons.setdefault(lexicon, ELexicon(user_path=lexicon))
+            out.append((True, analyze(text, rate=rate, lexicon=lex)))
+        except Exception as exc:   # noqa: BLE001 — handed back whole
+            out.append((False, exc))
+    return out
+
+
+def _kill(p) -> None:
+    try:
+        if p.stdin:
+            p.stdin.close()
+        p.wait(timeout=2)
+    except (OSError, subprocess.TimeoutExpired):
+        p.kill()

@@ -1,0 +1,54 @@
+"""core/workers.py: the core's batch work in worker processes gives what it gives here, in order; a failing job
+is one WorkerError; LAFAL_WORKERS=0 means no workers."""
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from addon.core import analyze, coart, workers
+from addon.core.coart import strength
+from addon.core.life import life_many
+
+TEXTS = ["mama memukul bebek", "apa kabar?", "saya makan nasi di rumah", "ibu pergi ke pasar", "ya"] * 8
+
+
+def _pending():
+    return [strength.begin_with(analyze.analyze(t), fps=24.0, start_frame=1 + 90 * i, frames="none")
+            for i, t in enumerate(TEXTS)]
+
+
+def test_keys_and_life_made_in_workers_are_the_same_in_the_same_order():
+    pool = workers.Pool.start(2)
+    if pool is None:
+        pytest.skip("no worker process could be started here")
+    with pool:
+        jobs = [pool.submit("core.coart:finish_many", chunk) for chunk in (_pending()[:13], _pending()[13:])]
+        remote = [d for j in jobs for d in pool.result(j)]
+        analyses = [analyze.analyze(t) for t in TEXTS]
+        lives = pool.result(pool.submit("core.life:life_many", analyses, fps=24.0, start_frames=5, seeds=3))
+    assert json.dumps(remote, sort_keys=True) == json.dumps(coart.finish_many(_pending()), sort_keys=True)
+    assert json.dumps(lives, sort_keys=True) == json.dumps(life_many(analyses, fps=24.0, start_frames=5, seeds=3),
+                                                           sort_keys=True)
+
+
+def test_a_failing_job_is_one_worker_error_and_the_pool_goes_on():
+    pool = workers.Pool.start(1)
+    if pool is None:
+        pytest.skip("no worker process could be started here")
+    with pool:
+        with pytest.raises(workers.WorkerError, match="AttributeError"):
+            pool.result(pool.submit("core.coart:finish_many", ["not a pending line"]))
+        assert pool.result(pool.submit("core.workers:ping")) is True
+
+
+def test_no_workers_when_asked_for_none(monkeypatch):
+    monkeypatch.setenv("LAFAL_WORKERS", "0")
+    assert workers.wanted() == 0 and workers.Pool.start() is None
+    monkeypatch.setenv("LAFAL_WORKERS", "3")
+    assert workers.wanted() == 3
+
+
+def test_an_interpreter_that_does_not_answer_gives_no_pool(monkeypatch):
+    monkeypatch.setattr(workers.sys, "executable", "/bin/true")
+    assert workers.Pool.start(2) is None
