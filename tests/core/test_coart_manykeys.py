@@ -98,3 +98,15 @@ def test_keys_outside_the_shared_floats_keep_each_channels_own_rounding():
                 kept = np.round(y[:, j], keys.DECIMALS)[idx]
                 want = keys.rounded_floats(kept, keys.DECIMALS, 2 * 10 ** keys.DECIMALS)
                 assert repr([v for _, v in kl]) == repr(want)
+
+
+@pytest.mark.parametrize("frames", ["none", "weights"])
+def test_pending_lines_finish_the_same_after_a_pickle(frames):
+    """The add-on finishes pending lines in a worker process (blender/staging.py): a pickled Pending (its deferred
+    passes too, frames="none") finishes to the same dict."""
+    import pickle
+    analyses = [analyze.analyze(t) for t in TEXTS[:5]]
+    want = [strength.animate_with(a, fps=24.0, start_frame=3, frames=frames) for a in analyses]
+    pend = [strength.begin_with(a, fps=24.0, start_frame=3, frames=frames) for a in analyses]
+    got = coart.finish_many(pickle.loads(pickle.dumps(pend, protocol=pickle.HIGHEST_PROTOCOL)))
+    assert _js(got) == _js(want)
