@@ -18,6 +18,7 @@ import functools
 import numpy as np
 
 from . import targets
+from .constraints import constrained_classes
 from .tuning import CLIP_EDGE, MAX_SHIFT, MERGE, REACH, TIME_EPS
 
 ROUNDS = 3
@@ -81,23 +82,26 @@ def _spare(slots: _Slots, i: int, step: int, min_hold: float) -> tuple[float, in
     """(seconds segment i may borrow, position of the lender) on one side (step -1: left, +1: right)."""
     seg, head = slots.seg, slots.head
     n = len(head)
-    short_is_constrained = seg[head[i]].constrained
+    cc = constrained_classes()   # Segment.constrained, inline (this runs a few dozen times a line)
+    s = seg[head[i]]
+    short_is_constrained = s.kind == "phone" and s.viseme in cc
     moved = 0
     for k in range(1, REACH + 1):
         j = i + step * k
         if not 0 <= j < n:
             return 0.0, j
-        lender, before = seg[head[j]], seg[head[j - step]]    # before: the segment between it and i (or i)
-        if lender.kind == "glide" or head[j] == head[j - step]:
+        hj, hb = head[j], head[j - step]
+        lender, before = seg[hj], seg[hb]    # before: the segment between it and i (or i)
+        if lender.kind == "glide" or hj == hb:
             return 0.0, j
-        if k > 1 and not (short_is_constrained or before.constrained):
+        if k > 1 and not (short_is_constrained or (before.kind == "phone" and before.viseme in cc)):
             return 0.0, j  # a short vowel moves only a p/b/m/f/v over whole; a short p/b/m/f/v moves anything
         # a rest keeps half of min_hold; a p/b/m/f/v that must stay visible may take a neighbour down to MERGE x
         # min_hold, unless that one is itself squeezed between two p/b/m/f/v ("bibi": the i keeps its frames)
         other = seg[head[j + step]] if 0 <= j + step < n else lender
-        squeezed = lender.constrained or other.constrained
+        squeezed = (lender.kind == "phone" and lender.viseme in cc) or (other.kind == "phone" and other.viseme in cc)
         floor = 0.5 if lender.kind == "rest" else MERGE if short_is_constrained and not squeezed else 1.0
-        spare = lender.duration - floor * min_hold
+        spare = (lender.end - lender.start) - floor * min_hold
         if spare > TIME_EPS:
             limit = MAX_SHIFT * min_hold if moved else spare
             if moved and step < 0:  # a segment moved over whole must keep a little of itself in the clip (t >= 0)
@@ -162,10 +166,11 @@ def _merge(slots: _Slots, i: int, merged: list[int]) -> None:
 def _round(segs: list, min_hold: float, merged: list[int]) -> list:
     slots = _Slots(segs)
     # only segments that start short need work: lenders stop at their floor and merging only lengthens
-    dur = np.array([s.end - s.start for s in segs])
-    short = np.flatnonzero(dur[1:-1] < min_hold - TIME_EPS) + 1
-    first = np.array([segs[i].constrained for i in short.tolist()], dtype=bool)
-    for i in np.concatenate([short[first], short[~first]]).tolist():  # p/b/m/f/v first: they cannot merge
+    lim = min_hold - TIME_EPS
+    short = [i for i in range(1, len(segs) - 1) if segs[i].end - segs[i].start < lim]   # (Python floats: a line
+    first = [segs[i].constrained for i in short]                                        # has a few dozen)
+    order = [i for i, f in zip(short, first) if f] + [i for i, f in zip(short, first) if not f]
+    for i in order:  # p/b/m/f/v first: they cannot merge
         s = slots[i]
         need = min_hold - s.duration
         if need <= TIME_EPS or s.kind == "glide":
