@@ -32,12 +32,18 @@ SENTENCES = [s.strip() for s in (ROOT / "tests" / "data" / "table5_sentences.txt
 LIFE_KEYS = ["AU45_Blink", "AU1_InnerBrowRaiser", "AU2_OuterBrowRaiser", "AU4_BrowLowerer"]
 
 
+def _children_cpu() -> float:
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)   # worker processes (core/workers.py), once they ended
+    return r.ru_utime + r.ru_stime
+
+
 class Clock:
-    """Wall and CPU seconds since start."""
+    """Wall and CPU seconds since start (``workers``: the CPU of ended worker processes since start)."""
     def __init__(self):
-        self.w, self.c = time.perf_counter(), time.process_time()
+        self.w, self.c, self.k = time.perf_counter(), time.process_time(), _children_cpu()
 
     def stop(self) -> tuple[float, float]:
+        self.workers = _children_cpu() - self.k
         return time.perf_counter() - self.w, time.process_time() - self.c
 
 
@@ -143,10 +149,12 @@ def full_generate(n: int, life: bool = True) -> dict:
         clock = Clock()
         assert bpy.ops.lafal.generate() == {"FINISHED"}
         gen = clock.stop()
+        workers_cpu = clock.workers
         assert len(keys.line_ids(obj.data.shape_keys)) == n
         clock = Clock()
         assert bpy.ops.lafal.clear(all_lines=True) == {"FINISHED"}
-        return {"generate": gen, "clear": clock.stop()}
+        return {"generate": gen, "clear": clock.stop(), "workers": workers_cpu,
+                "tracks": len(obj.data.shape_keys.animation_data.nla_tracks)}
     finally:
         addon.unregister()
 
@@ -165,7 +173,11 @@ def main(argv=None) -> None:
     ap.add_argument("--base", type=int, default=1000)
     ap.add_argument("--full", action="store_true", help="also bpy.ops.lafal.generate on distinct lines (minutes)")
     ap.add_argument("--skip-write", action="store_true", help="only the --full runs")
+    ap.add_argument("--workers", type=int, default=None, help="LAFAL_WORKERS for --full (0: none; default: cores)")
     a = ap.parse_args(argv)
+    if a.workers is not None:
+        import os
+        os.environ["LAFAL_WORKERS"] = str(a.workers)
     obj = fresh_face()
     _, per_line = planned(obj, rows_of(obj))
     print(f"plan (core analyze + animate, frames=none): {per_line * 1000:.1f} ms per Table-5 sentence")
@@ -185,6 +197,9 @@ def main(argv=None) -> None:
     if a.full:
         base, big = full_generate(a.base), full_generate(a.lines)
         _row("operator generate", base, big, a.base, a.lines, "generate")
+        print(f"{'':<22} CPU of worker processes (core/workers.py): {base['workers']:.2f} s / {big['workers']:.2f} s;"
+              f" NLA tracks on the Key: {base['tracks']} / {big['tracks']}; "
+              f"10,000-line target 60 s: wall {big['generate'][0] * 10000 / a.lines:.0f} s")
         _row("operator Clear All", base, big, a.base, a.lines, "clear")
     print(f"peak memory (ru_maxrss) {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")
 

@@ -226,14 +226,19 @@ def timed(req: LineRequest, fps: float, analysed=None) -> Plan:
     return Plan(req, analysis, None, fps, sound_path, info, list(dict.fromkeys(warnings)))
 
 
-def _limits(obj) -> dict:
+def limits(obj) -> dict:
     return {kb.name: (kb.slider_min, kb.slider_max) for kb in obj.data.shape_keys.key_blocks}
 
 
 def curves_for(obj, p: Plan, rows) -> dict:
     """The per-shape-key curves of a planned line (no scene change); error when the mapping yields nothing."""
     curves = targets.curves_for(obj, p, rows) if targets.is_other(obj) else \
-        mapping.key_curves(p.animation, rows, _limits(obj))
+        mapping.key_curves(p.animation, rows, limits(obj))
+    return checked_curves(p, curves)
+
+
+def checked_curves(p: Plan, curves: dict) -> dict:
+    """``curves``, or a LafalInputError when the mapping gave none or they leave Blender's frame range."""
     if not curves:
         raise LafalInputError(f"The mapped channels give no curves for line {p.request.line_id}; check the mapping.")
     lo = min(float(f.min()) for f, _ in curves.values())

@@ -193,3 +193,17 @@ def key_curves(animation, rows, limits=None) -> dict[str, tuple[np.ndarray, np.n
         lo, hi = (limits or {}).get(key, (0.0, 1.0))
         out[key] = (f, np.clip(v, lo, hi))
     return out
+
+
+def finish_mapped(pending, rows, limits, slim: bool = False) -> list[tuple[dict, dict]]:
+    """[(animation, curves)] of coart.Pending lines on one face (``rows``, ``limits``): coart.finish_many, then
+    key_curves. ``slim``: the animation without its per-channel keys (the writers read the curves). Runs in a
+    worker process too (core/workers.py, blender/staging.py): nothing here needs bpy."""
+    from ..core import coart
+    out = []
+    for doc in coart.finish_many(pending):
+        curves = key_curves(doc, rows, limits)
+        if slim:
+            doc = {k: v for k, v in doc.items() if k not in ("channels", "frames")}
+        out.append((doc, curves))
+    return out

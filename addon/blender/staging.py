@@ -29,9 +29,11 @@ class Stager:
     [obj, rows, plan, curves] (curves None until finished); ``done()`` finishes the rest.
 
     ``pool`` (core.workers.Pool): the keys of each chunk are made in a worker while the next lines are placed
-    here; the results are the same (the core's pure functions), taken in order."""
-    def __init__(self, fps: float, pool=None):
-        self.fps, self.out, self.pending, self.late = fps, [], [], {}
+    here; the results are the same (the core's pure functions), taken in order. ``slim``: a face's plan keeps its
+    animation without the per-channel keys once its curves are made (the writers read the curves; 10,000 lines
+    held ~1 GB of key lists until the write)."""
+    def __init__(self, fps: float, pool=None, slim: bool = False):
+        self.fps, self.out, self.pending, self.late, self.slim = fps, [], [], {}, slim
         self.pool, self.jobs, self.got = pool, [], {}
 
     def add(self, req, obj, rows) -> float:
@@ -86,23 +88,30 @@ class Stager:
             self.late.setdefault(i, []).append(text)
 
     def finish(self) -> None:
-        from ..core import coart
+        """The keys and curves of the pending lines (one job per face: its mapping and limits)."""
+        from . import line, mapping
         if not self.pending:
             return
-        at = [j for j, _ in self.pending]
-        if self.pool is not None:
-            self.jobs.append((at, self.pool.submit("core.coart:finish_many", [pend for _, pend in self.pending])))
-        else:
-            self._finished(at, coart.finish_many([pend for _, pend in self.pending]))
+        by_face = {}
+        for j, pend in self.pending:
+            by_face.setdefault(self.out[j][0].name, []).append((j, pend))
+        for group in by_face.values():
+            obj, rows = self.out[group[0][0]][:2]
+            args = ([pend for _, pend in group], rows, line.limits(obj), self.slim)
+            at = [j for j, _ in group]
+            if self.pool is not None:   # the curves come back, not the key lists: far less to send
+                self.jobs.append((at, self.pool.submit("blender.mapping:finish_mapped", *args)))
+            else:
+                self._finished(at, mapping.finish_mapped(*args))
         self.pending = []
 
-    def _finished(self, at, docs) -> None:
+    def _finished(self, at, made) -> None:
         from . import line
-        for j, doc in zip(at, docs):
+        for j, (doc, curves) in zip(at, made):
             obj, rows, p, _ = self.out[j]
             line.with_animation(p, doc)
-            timings_store.carry_edits(obj, p)
-            self.out[j][3] = line.curves_for(obj, p, rows)
+            timings_store.carry_edits(obj, p)   # no edits here (those lines are planned whole): records the base
+            self.out[j][3] = line.checked_curves(p, curves)
             p.warnings += self.late.pop(j, [])
 
     def done(self) -> list[tuple]:

@@ -73,7 +73,8 @@ class GenerateJob:
     def _step(self, n: int) -> bool:
         batch = self.items[self.pos:self.pos + n]
         try:
-            planned = cast.plan_cast(batch, self.fps, self.next_start, pool=self.pool)
+            # slim: the operator writes from the curves; the per-channel keys of 10,000 lines need not wait for it
+            planned = cast.plan_cast(batch, self.fps, self.next_start, pool=self.pool, slim=True)
             if not self._begun:   # after the first plans (bad input fails there), before the first write
                 self._begun = True
                 self.run.begin([(obj, req.line_id) for req, obj, _ in self.items])
