@@ -150,13 +150,33 @@ def full_generate(n: int, life: bool = True) -> dict:
         assert bpy.ops.lafal.generate() == {"FINISHED"}
         gen = clock.stop()
         workers_cpu = clock.workers
+        tracks = len(obj.data.shape_keys.animation_data.nla_tracks)
         assert len(keys.line_ids(obj.data.shape_keys)) == n
         clock = Clock()
         assert bpy.ops.lafal.clear(all_lines=True) == {"FINISHED"}
         return {"generate": gen, "clear": clock.stop(), "workers": workers_cpu,
-                "tracks": len(obj.data.shape_keys.animation_data.nla_tracks)}
+                "tracks": tracks}
     finally:
         addon.unregister()
+
+
+def batch_run(n: int, tmp: str) -> dict:
+    """``python -m addon.batch`` on a shot list of n distinct lines, onto the bundled face (a process of its own:
+    wall, its CPU with its workers', its peak memory)."""
+    import os
+    import subprocess
+    shots = Path(tmp) / f"shots{n}.tsv"
+    shots.write_text("id\ttext\n" + "".join(f"s{i}\t{t}\n" for i, t in enumerate(distinct_lines(n))),
+                     encoding="utf-8")
+    out = Path(tmp) / f"shots{n}.blend"
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-m", "addon.batch", "--shots", str(shots), "--out", str(out)], cwd=ROOT,
+                   check=True, stdout=subprocess.DEVNULL, env=dict(os.environ))
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
+    return {"wall": wall, "cpu": cpu, "peak": after.ru_maxrss / 1024}
 
 
 def _row(label, base, big, nb, nl, field):
@@ -173,6 +193,8 @@ def main(argv=None) -> None:
     ap.add_argument("--base", type=int, default=1000)
     ap.add_argument("--full", action="store_true", help="also bpy.ops.lafal.generate on distinct lines (minutes)")
     ap.add_argument("--skip-write", action="store_true", help="only the --full runs")
+    ap.add_argument("--batch", action="store_true", help="also the batch (python -m addon.batch) on --base and "
+                    "--lines distinct shots (minutes)")
     ap.add_argument("--workers", type=int, default=None, help="LAFAL_WORKERS for --full (0: none; default: cores)")
     a = ap.parse_args(argv)
     if a.workers is not None:
@@ -201,6 +223,13 @@ def main(argv=None) -> None:
               f" NLA tracks on the Key: {base['tracks']} / {big['tracks']}; "
               f"10,000-line target 60 s: wall {big['generate'][0] * 10000 / a.lines:.0f} s")
         _row("operator Clear All", base, big, a.base, a.lines, "clear")
+    if a.batch:
+        import tempfile
+        with tempfile.TemporaryDirectory() as tmp:
+            b, g = batch_run(a.base, tmp), batch_run(a.lines, tmp)
+        print(f"batch (bundled face)   {a.base:>6}: {b['wall']:7.2f} s wall {b['cpu']:7.2f} s cpu incl. workers   "
+              f"{a.lines:>6}: {g['wall']:7.2f} s wall {g['cpu']:7.2f} s cpu   wall ratio {g['wall'] / b['wall']:5.1f}"
+              f" (linear: {a.lines / a.base:.0f}); peak memory of the batch process {g['peak']:.0f} MB")
     print(f"peak memory (ru_maxrss) {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")
 
 

@@ -85,3 +85,10 @@ def test_a_linked_face_refusal_comes_out_in_indonesian(indonesian):
     msg = ("The face 'Siti' is linked from //cast.blend and cannot be animated in this file; make a library "
            "override (Object > Library Override > Make) and generate again.")
     assert i18n.tr(msg).startswith("Wajah 'Siti' ditautkan dari //cast.blend dan tidak dapat dianimasikan")
+
+
+def test_a_removed_stale_lines_report_comes_out_in_indonesian(indonesian):
+    got = i18n.tr("Lafal: removed 3 line(s) no longer in the script (sc.3, sc.4, sc.5).")
+    assert got == "Lafal: 3 baris yang sudah tidak ada di naskah dihapus (sc.3, sc.4, sc.5)."
+    assert i18n.tr("Lafal could not take the run back completely (disk full); the scene may be partly changed.") \
+        .startswith("Lafal tidak dapat membatalkan")
