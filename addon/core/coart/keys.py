@@ -7,8 +7,8 @@ mandatory frames (closures, labiodental targets).
 
 No overshoot: Blender's auto-clamped handles are flat at a key that is an extremum of its neighbours and otherwise
 clamped to the neighbours' values, so the curve between two keys stays between their values; keys are a subset of
-the samples, which lie in [0, intensity]. ``evaluate(..., "bezier")`` reproduces Blender's curve for F-curves with
-auto smoothing 'NONE' (checked against bpy in tests/blender/test_coart_bezier.py): handle slope = mean of the two
+the samples, which lie in [0, intensity]. ``evaluate(..., "bezier")`` (coart/curve.py) reproduces Blender's curve
+for F-curves with auto smoothing 'NONE' (checked against bpy in tests/blender/test_coart_bezier.py): handle slope = mean of the two
 secants, x-length 1/2.5614 of the interval (at most 5x the other side), clamped and aligned, and the Bézier solved
 in x. The F-curve writer must set ``fcurve.auto_smoothing = 'NONE'``: Blender's default for new curves,
 'CONT_ACCEL', solves the handles globally and can differ by a few hundredths.
@@ -30,13 +30,12 @@ DECIMALS = 4
 MAX_ROUNDS = 60
 EXACT = 0.5 * 10 ** -DECIMALS
 BLOCK = 1 << 16  # samples per batch of channels (a long clip goes channel by channel)
-HANDLE = 2.5614  # Blender: an auto handle reaches 1/2.5614 of its interval in x (BKE_nurb_handle_calc)
-RATIO = 5.0      # ... but no longer than 5 x the handle on the other side
 EBLOCK = 1 << 15 # samples per block of the error evaluation (bounds the temporaries of a long clip)
 FEW = 24         # samples per round up to which the error is computed in Python floats
 SMALL = 400      # samples (frames x channels) up to which plain Python floats beat numpy (benchmarks/bench_plan.py)
 SMALL_ONE = 800  # ... and frames of a single channel (numpy's cost per call is then shared by one channel only)
 
+from .curve import HANDLE, RATIO, _coefs, _interp, _tangents, evaluate  # noqa: E402,F401  (curve.py: Blender's curve)
 from .smallkeys import sample_errors, simplify_channel  # noqa: E402  (it reads the constants above)
 
 
@@ -70,78 +69,6 @@ def significant(y: np.ndarray, keep: np.ndarray, tolerance: float, w: int = 3) -
     out = keep & (np.maximum(prom_max, prom_min) > tolerance)
     out[..., 0] = out[..., -1] = True
     return out
-
-
-def _tangents(x: np.ndarray, y: np.ndarray, first: np.ndarray | None = None, last: np.ndarray | None = None):
-    """Blender's auto-clamped handles with F-curve auto smoothing 'NONE': (slope, left x-length, right x-length)
-    per key. Slope = mean of the two secants; flat at extrema and at a curve's first/last key (constant
-    extrapolation); a handle may not pass the neighbouring key's value, and if one is clamped the other is aligned
-    to it. ``first``/``last`` mark the end keys of each curve when several curves are laid end to end (default:
-    one curve)."""
-    n = len(x)
-    if first is None:
-        first, last = np.zeros(n, bool), np.zeros(n, bool)
-        first[0] = last[-1] = True
-    end = first | last
-    dx, dy = x[1:] - x[:-1], y[1:] - y[:-1]
-    hl0, hr0 = np.empty(n), np.empty(n)
-    hl0[0], hl0[1:], hr0[:-1], hr0[-1] = 1.0, dx, dx, 1.0
-    hl0, hr0 = np.where(first, hr0, hl0), np.where(last, hl0, hr0)  # an end key mirrors its one neighbour
-    dl, dr = np.empty(n), np.empty(n)
-    dl[0], dl[1:], dr[:-1], dr[-1] = 0.0, dy, dy, 0.0
-    inner = ~end
-    dl *= inner
-    dr *= inner
-    hl, hr = np.minimum(hl0, RATIO * hr0) / HANDLE, np.minimum(hr0, RATIO * hl0) / HANDLE
-    t = 0.5 * (dl / hl0 + dr / hr0)
-    # limits: the left handle stays above/below the previous key, the right one the next key
-    lim = np.minimum(np.abs(dl) / hl, np.abs(dr) / hr)
-    t = np.copysign(np.minimum(np.abs(t), lim), t)
-    t *= (dl * dr) > 0                                  # extremum, a flat side or an end key: horizontal handles
-    return t, hl, hr
-
-
-def _coefs(x, y, tan, t) -> np.ndarray:
-    """Per key interval t (a row each): x0, h, y0, y1 - y0, then the Bézier in power form, x(u) = x0 + h (A u +
-    B u^2 + C u^3) and y(u) = y0 + Y1 u + Y2 u^2 + Y3 u^3 (handle x-lengths a, b inside the interval, slopes m0,
-    m1 at its ends), and 1 where the curve is not constant."""
-    m, hl, hr = tan
-    x0, y0, y1, m0, m1 = x[t], y[t], y[t + 1], m[t], m[t + 1]
-    h = x[t + 1] - x0
-    a, b = hr[t], hl[t + 1]
-    ca, cb = a / h, 1.0 - b / h
-    ya, yb = y0 + m0 * a, y1 - m1 * b                 # handle heights
-    dy = y1 - y0
-    live = (dy != 0) | (m0 != 0) | (m1 != 0)
-    return np.stack([x0, h, y0, dy, 3 * ca, 3 * cb - 6 * ca, 1 + 3 * ca - 3 * cb,
-                     3 * (ya - y0), 3 * (y0 - 2 * ya + yb), dy + 3 * (ya - yb), live])
-
-
-def _interp(coef, g, xs, mode):
-    """The curve of key interval ``g`` (column of ``coef``) at x = ``xs``, and the per-sample coefficients."""
-    x0, h, y0, dy, A, B, C, Y1, Y2, Y3, live = np.take(coef, g, axis=1)
-    r = (xs - x0) / h
-    u = np.minimum(np.maximum(r, 0.0), 1.0)
-    if mode == "linear":
-        return y0 + dy * u, live
-    # cubic Bezier in x as well as y: solve x(u) = x (monotone; Newton from the linear guess converges fast)
-    A2, C3 = B + B, C + C + C
-    for _ in range(3):  # error < 2e-6 after 3 steps (x(u) is nearly linear: the handles are ~0.39 of the interval)
-        xu = ((C * u + B) * u + A) * u
-        dxu = (C3 * u + A2) * u + A
-        u -= (xu - r) / np.maximum(dxu, 1e-9)
-        np.maximum(u, 0.0, out=u)
-        np.minimum(u, 1.0, out=u)
-    return ((Y3 * u + Y2) * u + Y1) * u + y0, (y0 + dy * np.minimum(np.maximum(r, 0.0), 1.0)), live
-
-
-def evaluate(kx: np.ndarray, ky: np.ndarray, x: np.ndarray, mode: str = "bezier") -> np.ndarray:
-    """Value of the curve through keys (kx, ky) at x (constant extrapolation)."""
-    kx, ky, x = np.asarray(kx, float), np.asarray(ky, float), np.asarray(x, float)
-    if len(kx) == 1:
-        return np.full_like(x, ky[0])
-    k = np.clip(np.searchsorted(kx, x, side="right") - 1, 0, len(kx) - 2)
-    return _interp(_coefs(kx, ky, _tangents(kx, ky), np.arange(len(kx) - 1)), k, x, mode)[0]
 
 
 class _Curves:
