@@ -8,8 +8,8 @@ mandatory frames (closures, labiodental targets).
 No overshoot: Blender's auto-clamped handles are flat at a key that is an extremum of its neighbours and otherwise
 clamped to the neighbours' values, so the curve between two keys stays between their values; keys are a subset of
 the samples, which lie in [0, intensity]. ``evaluate(..., "bezier")`` (coart/curve.py) reproduces Blender's curve
-for F-curves with auto smoothing 'NONE' (checked against bpy in tests/blender/test_coart_bezier.py): handle slope = mean of the two
-secants, x-length 1/2.5614 of the interval (at most 5x the other side), clamped and aligned, and the Bézier solved
+for F-curves with auto smoothing 'NONE' (checked against bpy in tests/blender/test_coart_bezier.py): handle slope =
+mean of the two secants, x-length 1/2.5614 of the interval (at most 5x the other side), clamped and aligned, and the Bézier solved
 in x. The F-curve writer must set ``fcurve.auto_smoothing = 'NONE'``: Blender's default for new curves,
 'CONT_ACCEL', solves the handles globally and can differ by a few hundredths.
 
