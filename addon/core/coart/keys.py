@@ -9,9 +9,9 @@ No overshoot: Blender's auto-clamped handles are flat at a key that is an extrem
 clamped to the neighbours' values, so the curve between two keys stays between their values; keys are a subset of
 the samples, which lie in [0, intensity]. ``evaluate(..., "bezier")`` (coart/curve.py) reproduces Blender's curve
 for F-curves with auto smoothing 'NONE' (checked against bpy in tests/blender/test_coart_bezier.py): handle slope =
-mean of the two secants, x-length 1/2.5614 of the interval (at most 5x the other side), clamped and aligned, and the Bézier solved
-in x. The F-curve writer must set ``fcurve.auto_smoothing = 'NONE'``: Blender's default for new curves,
-'CONT_ACCEL', solves the handles globally and can differ by a few hundredths.
+mean of the two secants, x-length 1/2.5614 of the interval (at most 5x the other side), clamped and aligned, and
+the Bézier solved in x. The F-curve writer must set ``fcurve.auto_smoothing = 'NONE'``: Blender's default for new
+curves, 'CONT_ACCEL', solves the handles globally and can differ by a few hundredths.
 
 Speed: all channels are simplified in one pass. They are laid end to end in one flat series (a channel's first and
 last frame are always keys, and no sample is ever assigned to the span from one channel's last key to the next
