@@ -8,6 +8,8 @@ The operator's modal() only calls step() and reports.
 """
 from __future__ import annotations
 
+import time
+
 from ..blender import cast, line, packing, transaction
 from ..core.errors import LafalError
 from ..core import workers
@@ -15,6 +17,9 @@ from ..core.gcpause import no_gc
 
 BATCH = 8   # lines per step: a step stays short enough for Esc to answer promptly
 WORKERS_FROM = 256   # a step of this many lines makes its keys and life in worker processes (core/workers.py)
+STEP_S = 0.5         # a long script's timer steps grow to about this long (Esc still answers within ~STEP_S):
+STEP_MAX = 1024      # 8-line steps made 10,000 lines 1,250 steps, each planning and packing 8 lines alone
+GROW_FROM = 256      # scripts of more lines than this get growing steps
 
 
 def why(exc: BaseException) -> str:
@@ -34,6 +39,7 @@ class GenerateJob:
         self._begun = False
         self.current = None                # the line being written
         self.pool = None                   # core.workers.Pool of a big step (its keys and life made on every core)
+        self.step_size = BATCH             # lines per timer step (grows for long scripts: STEP_S)
         self.counts: dict[str, int] = {}   # object name → lines the run writes on it (runs of many are packed)
         for _, obj, _ in items:
             self.counts[obj.name] = self.counts.get(obj.name, 0) + 1
@@ -46,13 +52,21 @@ class GenerateJob:
     def done(self) -> bool:
         return self.pos >= self.total or self.error is not None
 
-    def step(self, n: int = BATCH) -> bool:
+    def step(self, n: int | None = None) -> bool:
         """Plan and write the next ``n`` lines. Returns True when the run is over (finished or failed); a
         finished run is committed, a failed one taken back (``error`` holds the sentence).
 
         The garbage collector waits until the step ends: the core pauses it while it builds each line, and
         every time it came back on it walked every plan held so far (all lines are planned before the first
         write): 0.6 ms a line at 2,000 lines, growing with the script (core/gcpause.py)."""
+        if n is None:
+            n = self.step_size
+            t0 = time.perf_counter()
+            over = self.step(n)
+            if self.total > GROW_FROM:   # the next step as long as STEP_S at this step's pace
+                took = max(time.perf_counter() - t0, 1e-3)
+                self.step_size = max(BATCH, min(STEP_MAX, int(n * STEP_S / took)))
+            return over
         with no_gc():
             if self.pool is None and len(self.items[self.pos:self.pos + n]) >= WORKERS_FROM:
                 self.pool = workers.Pool.start()   # None: one core, LAFAL_WORKERS=0, or no interpreter to start
