@@ -307,8 +307,10 @@ def _plan(args, reqs, shots, fps, obj, rows, pool=None) -> list[tuple]:
                 line.validate_target(o)
                 cast_of[who] = (o, target_rows(o, args))
         return cast.plan_cast([(r, *cast_of[s.get("character") or obj.name]) for r, s in zip(reqs, shots)], fps,
-                              args.start_frame, pool=pool)
-    return [(obj, rows, p, c) for p, c in line.plan_lines(reqs, fps, obj, rows, args.start_frame, pool=pool)]
+                              args.start_frame, pool=pool, slim=True, report=True)
+    # slim + report: each shot's report is made with its keys, which then go (the writers read the curves)
+    return [(obj, rows, p, c) for p, c in line.plan_lines(reqs, fps, obj, rows, args.start_frame, pool=pool,
+                                                          slim=True, report=True)]
 
 
 def _report(scene, results, planned, args) -> None:
@@ -323,7 +325,8 @@ def _report(scene, results, planned, args) -> None:
               f"{r['frames'][0]:.0f}-{r['frames'][1]:.0f}" + (f", sound {r['strip']}" if r["strip"] else ""))
     from .core.exchange.problems import report_lines   # each line's lip-sync report, problems at frames (issue 12)
     for _, _, p, _ in planned:
-        print(f"report {p.request.line_id}:\n  " + "\n  ".join(report_lines(p.analysis, p.animation)))
+        lines = p.report if p.report is not None else report_lines(p.analysis, p.animation)
+        print(f"report {p.request.line_id}:\n  " + "\n  ".join(lines))
     if args.bake:
         for o in {o.name: o for o, _, _, _ in planned}.values():
             b = bake_mod.bake(scene, o, keep_lines=True)

@@ -31,13 +31,14 @@ def line_end(p, curves, fps: float) -> float:
     return max(end, p.request.start_frame + p.analysis.get("duration", 0) * fps)
 
 
-def plan_cast(items, fps: float, first_start: int, progress=None, pool=None, slim: bool = False) -> list[tuple]:
+def plan_cast(items, fps: float, first_start: int, progress=None, pool=None, slim: bool = False,
+              report: bool = False) -> list[tuple]:
     """``items``: [(LineRequest, obj, rows)]. Returns [(obj, rows, plan, curves)] (no scene change).
 
     A request without a start frame follows the previous line of the script (whoever spoke it) after
     ``line.GAP_S``; characters may talk over each other, but a character's own lines that overlap get a
     warning. Planned in two phases (blender/staging.py): the same plans as one line at a time."""
-    stage = staging.Stager(fps, pool, slim)
+    stage = staging.Stager(fps, pool, slim, report)
     stage.analyse_ahead([req for req, _, _ in items])
     next_start, last_end = first_start, {}
     for i, (req, obj, rows) in enumerate(items):

@@ -52,6 +52,7 @@ class Plan:
     base: dict | None = None       # the timings before the animator's edits (timings_store keeps both)
     edits: list = field(default_factory=list)
     made_from: str = ""            # "text", "guide voice", "recording", "import: pg2", "edited timings"…
+    report: list | None = None     # the lip-sync report lines, when made with the keys (blender/staging.py)
 
 
 def validate_target(obj) -> None:
@@ -258,13 +259,13 @@ def frames_for(rows) -> str:
 
 
 def plan_lines(reqs, fps: float, obj, rows, first_start: int, progress=None, staged: bool = True,
-               pool=None) -> list[tuple[Plan, dict]]:
+               pool=None, slim: bool = False, report: bool = False) -> list[tuple[Plan, dict]]:
     """Plan several lines (no scene change). A request whose ``start_frame`` is None follows the previous line
     after GAP_S seconds; ``progress(i)`` is called after each line. ``staged``: in two phases
     (blender/staging.py), the same plans as one line at a time (``staged=False``)."""
     from . import staging
     frames = frames_for(rows)
-    stage = staging.Stager(fps, pool) if staged else None
+    stage = staging.Stager(fps, pool, slim, report) if staged else None
     if stage is not None:
         stage.analyse_ahead(reqs)
     plans, next_start, spans = [], first_start, []

@@ -195,15 +195,21 @@ def key_curves(animation, rows, limits=None) -> dict[str, tuple[np.ndarray, np.n
     return out
 
 
-def finish_mapped(pending, rows, limits, slim: bool = False) -> list[tuple[dict, dict]]:
-    """[(animation, curves)] of coart.Pending lines on one face (``rows``, ``limits``): coart.finish_many, then
-    key_curves. ``slim``: the animation without its per-channel keys (the writers read the curves). Runs in a
-    worker process too (core/workers.py, blender/staging.py): nothing here needs bpy."""
+def finish_mapped(pending, rows, limits, slim: bool = False, analyses=None) -> list[tuple]:
+    """[(animation, curves, report)] of coart.Pending lines on one face (``rows``, ``limits``):
+    coart.finish_many, then key_curves. ``slim``: the animation without its per-channel keys (the writers read
+    the curves). ``analyses`` (the lines' timings): each line's lip-sync report lines too (the batch prints them;
+    made here, where the keys still are), else report None. Runs in a worker process too (core/workers.py,
+    blender/staging.py): nothing here needs bpy."""
     from ..core import coart
     out = []
-    for doc in coart.finish_many(pending):
+    for i, doc in enumerate(coart.finish_many(pending)):
         curves = key_curves(doc, rows, limits)
+        report = None
+        if analyses is not None:
+            from ..core.exchange.problems import report_lines
+            report = report_lines(analyses[i], doc)
         if slim:
             doc = {k: v for k, v in doc.items() if k not in ("channels", "frames")}
-        out.append((doc, curves))
+        out.append((doc, curves, report))
     return out

@@ -32,8 +32,9 @@ class Stager:
     here; the results are the same (the core's pure functions), taken in order. ``slim``: a face's plan keeps its
     animation without the per-channel keys once its curves are made (the writers read the curves; 10,000 lines
     held ~1 GB of key lists until the write)."""
-    def __init__(self, fps: float, pool=None, slim: bool = False):
+    def __init__(self, fps: float, pool=None, slim: bool = False, report: bool = False):
         self.fps, self.out, self.pending, self.late, self.slim = fps, [], [], {}, slim
+        self.report = report   # each line's report lines made with its keys (Plan.report: the batch prints them)
         self.pool, self.jobs, self.got = pool, [], {}
 
     def add(self, req, obj, rows) -> float:
@@ -97,7 +98,8 @@ class Stager:
             by_face.setdefault(self.out[j][0].name, []).append((j, pend))
         for group in by_face.values():
             obj, rows = self.out[group[0][0]][:2]
-            args = ([pend for _, pend in group], rows, line.limits(obj), self.slim)
+            args = ([pend for _, pend in group], rows, line.limits(obj), self.slim,
+                    [self.out[j][2].analysis for j, _ in group] if self.report else None)
             at = [j for j, _ in group]
             if self.pool is not None:   # the curves come back, not the key lists: far less to send
                 self.jobs.append((at, self.pool.submit("blender.mapping:finish_mapped", *args)))
@@ -107,9 +109,10 @@ class Stager:
 
     def _finished(self, at, made) -> None:
         from . import line
-        for j, (doc, curves) in zip(at, made):
+        for j, (doc, curves, report) in zip(at, made):
             obj, rows, p, _ = self.out[j]
             line.with_animation(p, doc)
+            p.report = report
             timings_store.carry_edits(obj, p)   # no edits here (those lines are planned whole): records the base
             self.out[j][3] = line.checked_curves(p, curves)
             p.warnings += self.late.pop(j, [])

@@ -64,3 +64,17 @@ def test_one_face_planned_in_two_phases_gives_the_plans_of_whole_lines(monkeypat
         for k in ca:
             assert np.array_equal(ca[k][0], cb[k][0]) and np.array_equal(ca[k][1], cb[k][1])
     assert any("overlaps" in w for p, _ in staged for w in p.warnings)
+
+
+def test_reports_made_with_the_keys_are_the_reports_of_the_whole_plans(monkeypatch):
+    from addon.core.exchange.problems import report_lines
+    bpy.ops.wm.read_homefile(use_empty=True)
+    obj = make_test_face("CastFace", keys=channel_names())
+    rows = line.mapped_rows(obj, mapping.automap(obj.data.shape_keys.key_blocks.keys(), mapping.AUTO))
+    monkeypatch.setattr(staging, "FINISH_EVERY", 4)
+    reqs = lambda: [line.LineRequest(f"s{i}", t, start_frame=None) for i, t in enumerate(TEXTS)]  # noqa: E731
+    whole = line.plan_lines(reqs(), 24.0, obj, rows, 1, staged=False)
+    slim = line.plan_lines(reqs(), 24.0, obj, rows, 1, slim=True, report=True)
+    for (a, _), (b, _) in zip(whole, slim):
+        assert b.report == report_lines(a.analysis, a.animation) and b.report
+        assert "channels" not in b.animation and b.animation["fps"] == a.animation["fps"]
