@@ -100,17 +100,20 @@ class Pool:
     @classmethod
     def start(cls, n: int | None = None):
         n = wanted() if n is None else n
-        if n <= 0:
+        exe = sys.executable or ""
+        # an interpreter that is not Python (a Blender built against the system's Python can report its own
+        # binary, which would open a window): no workers
+        if n <= 0 or not exe or os.path.basename(exe).lower().startswith("blender"):
             return None
         procs = []
         try:
             for _ in range(n):
-                procs.append(subprocess.Popen([sys.executable, "-c", BOOT, PACKAGE, PACKAGE_DIR],
+                procs.append(subprocess.Popen([exe, "-c", BOOT, PACKAGE, PACKAGE_DIR],
                                               stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                                               stderr=subprocess.DEVNULL))
             for p in procs:   # each answers a ping before it gets work: a broken interpreter is found now
                 _send(p.stdin, (-1, "core.workers:ping", (), {}))
-                if _recv(p.stdout)[:2] != (-1, True):
+                if _answer_within(p, PING_S)[:2] != (-1, True):
                     raise OSError("no answer")
         except (OSError, EOFError, pickle.PickleError, ValueError):
             for p in procs:
@@ -163,6 +166,26 @@ class Pool:
 
     def __exit__(self, *exc):
         self.close()
+
+
+PING_S = 20.0   # seconds a new worker has to answer (it imports nothing heavy before the first job)
+
+
+def _answer_within(proc, seconds: float):
+    """The worker's first answer, or OSError when none comes in time (an interpreter that hangs)."""
+    box = []
+
+    def read():
+        try:
+            box.append(_recv(proc.stdout))
+        except (OSError, EOFError, pickle.PickleError, ValueError) as exc:
+            box.append(exc)
+    t = threading.Thread(target=read, daemon=True)
+    t.start()
+    t.join(seconds)
+    if not box or isinstance(box[0], Exception):
+        raise OSError("no answer in time")
+    return box[0]
 
 
 class WorkerError(RuntimeError):

@@ -52,3 +52,17 @@ def test_no_workers_when_asked_for_none(monkeypatch):
 def test_an_interpreter_that_does_not_answer_gives_no_pool(monkeypatch):
     monkeypatch.setattr(workers.sys, "executable", "/bin/true")
     assert workers.Pool.start(2) is None
+
+
+def test_an_interpreter_that_hangs_gives_no_pool_in_time(monkeypatch, tmp_path):
+    hang = tmp_path / "hang"
+    hang.write_text("#!/bin/sh\nexec sleep 30\n")
+    hang.chmod(0o755)
+    monkeypatch.setattr(workers.sys, "executable", str(hang))
+    monkeypatch.setattr(workers, "PING_S", 0.5)
+    assert workers.Pool.start(1) is None
+
+
+def test_a_blender_binary_as_the_interpreter_gives_no_pool(monkeypatch):
+    monkeypatch.setattr(workers.sys, "executable", "/opt/blender/blender")
+    assert workers.Pool.start(2) is None
