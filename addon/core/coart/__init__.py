@@ -56,7 +56,7 @@ from ..gcpause import no_gc
 from .. import phonemes
 from . import constraints, dominance, keys, leadin, segments, targets, timings
 from .animation import (FRAME_BLOCK, VERSION, Pending, _animate, _check_start, _frame_list, _num, _scaled, animate,
-                        animate_many, begin, finish_many, run_passes)
+                        animate_many, begin, checked, finish_many, run_passes)
 from .chunks import _Chunks, _widest_window
 from .controls import Controls, check_fps, make_controls
 from .frames import FrameContext
@@ -166,11 +166,7 @@ def animation_parts(analysis: dict, fps: float = 24.0, start_frame: int = 1, fra
     at a fraction of the memory: the per-frame results are kept rounded (uint16) and the keys made a channel at a
     time; a caller that passes the analysis without keeping it lets it go once it is read. ``chunk_frames``: frames
     per chunk of the per-frame passes (default CHUNK_FRAMES; the result does not depend on it)."""
-    if frames not in ("weights", "none"):
-        raise LafalInputError(f"frames must be 'weights' or 'none', not {frames!r}.")
-    fps = check_fps(fps)
-    start_frame = _check_start(start_frame)
-    c = make_controls(**controls)
+    fps, start_frame, c = checked(fps, start_frame, frames, controls)
     with no_gc():
         timed = timings.read(analysis)
         total, long_pauses = timings.duration(analysis, timed), timings.long_pauses(analysis)

@@ -111,15 +111,18 @@ def _num(x: float):
     return int(x) if float(x).is_integer() else x
 
 
+def checked(fps, start_frame, frames: str, controls: dict):
+    """(fps, start frame, Controls) of an animate/begin call, or the LafalInputError of the first bad one."""
+    if frames not in ("weights", "none"):
+        raise LafalInputError(f"frames must be 'weights' or 'none', not {frames!r}.")
+    return check_fps(fps), _check_start(start_frame), make_controls(**controls)
+
+
 def animate(analysis: dict, fps: float = 24.0, start_frame: int = 1, frames: str = "weights", *,
             gains: dict | None = None, **controls) -> dict:
     """ANIMATION JSON for an ANALYSIS dict (docs/ARCHITECTURE.md). Controls: see coart.controls.Controls.
     ``frames="none"`` leaves the per-frame class weights out ("frames": []): most of the size of a long clip."""
-    if frames not in ("weights", "none"):
-        raise LafalInputError(f"frames must be 'weights' or 'none', not {frames!r}.")
-    fps = check_fps(fps)
-    start_frame = _check_start(start_frame)
-    c = make_controls(**controls)
+    fps, start_frame, c = checked(fps, start_frame, frames, controls)
     with no_gc():  # building ~10^6 small lists for an hour of dialogue (see core/gcpause.py)
         return _animate(analysis, fps, start_frame, c, frames == "weights", gains)
 
@@ -196,11 +199,7 @@ def begin(analysis: dict, fps: float = 24.0, start_frame: int = 1, frames: str =
           gains: dict | None = None, **controls) -> Pending:
     """animate() up to its keys: ``finish_many([begin(...), ...])`` is ``[animate(...), ...]``, the keys of all the
     lines made together (coart/manykeys.py). Same arguments and errors as animate()."""
-    if frames not in ("weights", "none"):
-        raise LafalInputError(f"frames must be 'weights' or 'none', not {frames!r}.")
-    fps = check_fps(fps)
-    start_frame = _check_start(start_frame)
-    c = make_controls(**controls)
+    fps, start_frame, c = checked(fps, start_frame, frames, controls)
     with no_gc():
         return _begin(analysis, fps, start_frame, c, frames == "weights", gains, defer=True)
 
