@@ -59,26 +59,21 @@ def params(symbol: str) -> np.ndarray:
     return out
 
 
-def blend(segs, *, ctx: FrameContext, controls, target_of):
-    """Per-frame channel values (n_frames, C) and class weights (n_frames, N_CLASSES; column = Viseme), new arrays.
-
-    ``segs``: list of Segment (mouth time), ``ctx``: the frames to sample, ``target_of``: unit -> (C,) scaled
-    target. Parameters and targets are
-    kept per distinct unit (a few dozen) and indexed per segment only inside a chunk, so a long clip holds no
-    (segments x channels) arrays.
-    """
+def unit_tables(segs, controls, target_of):
+    """Per distinct unit (a few dozen): (code of each segment, targets (U, C), params (U, 4, C), alpha, theta
+    before, theta after, exponent c), the thetas scaled by the controls' gain."""
     units = [s.unit for s in segs]
     names = list(dict.fromkeys(units))
     where = {u: k for k, u in enumerate(names)}
     code = np.array([where[u] for u in units], dtype=np.int64)
     T = np.stack([target_of(u) for u in names])                     # (U, C)
     P = np.stack([params(u) for u in names])                         # (U, 4, C)
-    fps, n_f, n_c = ctx.fps, ctx.count, T.shape[1]
-    t_f = ctx.times
-    s0, f0 = ctx.start_frame, ctx.first_frame
-    alpha = P[:, 0]
-    th_b, th_a = P[:, 1] * controls.theta_gain, P[:, 2] * controls.theta_gain
-    cexp = P[:, 3]
+    return code, T, P, P[:, 0], P[:, 1] * controls.theta_gain, P[:, 2] * controls.theta_gain, P[:, 3]
+
+
+def windows(segs, code, th_b, th_a, cexp, fps, s0, f0, n_f):
+    """Each segment's core (seconds) and the rows [lo, hi) its dominance reaches. ``fps``, ``s0`` (start frame),
+    ``f0`` (first frame) and ``n_f`` (frames): one line's numbers, or one per segment (coart/manyblend.py)."""
     start = np.array([s.start for s in segs])
     end = np.array([s.end for s in segs])
     # rest/hold and p/b/m/f/v are full across their interval; other phonemes over their middle CORE fraction
@@ -91,12 +86,30 @@ def blend(segs, *, ctx: FrameContext, controls, target_of):
     # rows (frame - first frame) of the window; kept as (seconds x fps + start) - first, the order of the floats
     lo = np.clip(np.ceil((core_lo - reach) * fps + s0 - f0), 0, n_f).astype(np.int64)
     hi = np.clip(np.floor((core_hi + reach) * fps + s0 - f0) + 1, 0, n_f).astype(np.int64)
-    # channels whose (alpha, thetas, c) agree for every unit share one dominance column (usually the three
-    # axes): the exponentials and the denominators are computed once per group, not once per channel
-    sig = [P[:, :, j].tobytes() for j in range(n_c)]
+    return core_lo, core_hi, lo, hi
+
+
+def channel_groups(P):
+    """Channels whose (alpha, thetas, c) agree for every unit share one dominance column (usually the three
+    axes): (distinct signatures, each channel's group, a representative channel per group)."""
+    sig = [P[:, :, j].tobytes() for j in range(P.shape[2])]
     uniq = list(dict.fromkeys(sig))
-    grp = np.array([uniq.index(g) for g in sig])
-    rep = np.array([sig.index(g) for g in uniq])                 # a representative channel per group
+    return uniq, np.array([uniq.index(g) for g in sig]), np.array([sig.index(g) for g in uniq])
+
+
+def blend(segs, *, ctx: FrameContext, controls, target_of):
+    """Per-frame channel values (n_frames, C) and class weights (n_frames, N_CLASSES; column = Viseme), new arrays.
+
+    ``segs``: list of Segment (mouth time), ``ctx``: the frames to sample, ``target_of``: unit -> (C,) scaled
+    target. Parameters and targets are
+    kept per distinct unit (a few dozen) and indexed per segment only inside a chunk, so a long clip holds no
+    (segments x channels) arrays.
+    """
+    code, T, P, alpha, th_b, th_a, cexp = unit_tables(segs, controls, target_of)
+    fps, n_f, n_c = ctx.fps, ctx.count, T.shape[1]
+    t_f = ctx.times
+    core_lo, core_hi, lo, hi = windows(segs, code, th_b, th_a, cexp, fps, ctx.start_frame, ctx.first_frame, n_f)
+    uniq, grp, rep = channel_groups(P)
     gsize = np.bincount(grp, minlength=len(uniq)).astype(float)
     alpha, th_b, th_a, cexp = alpha[:, rep], th_b[:, rep], th_a[:, rep], cexp[:, rep]
     num = np.zeros((n_f, n_c))

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import dominance
-from .dominance import CHUNK, CORE, EPS, FUSED, params
+from .dominance import CHUNK, EPS, FUSED
 
 PAIRS = 1 << 14   # (segment, frame) pairs per batch, about (bounds the temporaries, keeps them in cache)
 
@@ -45,16 +45,8 @@ def _blend(lines, batch: list, out: list, controls, target_of) -> None:
     ctxs = [lines[i][1] for i in batch]
     n_fs = np.array([c.count for c in ctxs])
     rows0 = np.cumsum(n_fs) - n_fs                              # each line's first row in the batch's arrays
-    units = [s.unit for s in segs]
-    names = list(dict.fromkeys(units))
-    where = {u: k for k, u in enumerate(names)}
-    code = np.array([where[u] for u in units], dtype=np.int64)
-    T = np.stack([target_of(u) for u in names])
-    P = np.stack([params(u) for u in names])
+    code, T, P, alpha, th_b, th_a, cexp = dominance.unit_tables(segs, controls, target_of)
     n_c = T.shape[1]
-    alpha = P[:, 0]
-    th_b, th_a = P[:, 1] * controls.theta_gain, P[:, 2] * controls.theta_gain
-    cexp = P[:, 3]
     if not bool(np.all(cexp == 1.0)):   # blend's d ** c: not batched (dominance.tsv has c = 1 throughout)
         for i in batch:
             out[i] = dominance.blend(lines[i][0], ctx=lines[i][1], controls=controls, target_of=target_of)[0]
@@ -66,19 +58,8 @@ def _blend(lines, batch: list, out: list, controls, target_of) -> None:
     n_f = np.repeat(n_fs, n_seg)
     base = np.repeat(rows0, n_seg)
     t_f = np.concatenate([c.times for c in ctxs])
-    start = np.array([s.start for s in segs])
-    end = np.array([s.end for s in segs])
-    plateau = np.array([s.kind in ("rest", "hold") or s.constrained for s in segs])
-    mid = 0.5 * (start + end)
-    half = np.where(plateau, 0.5 * (end - start), 0.5 * CORE * (end - start))
-    core_lo, core_hi = mid - half, mid + half
-    reach = ((np.log(1 / EPS) / np.minimum(th_b, th_a).min(axis=1)) ** (1 / cexp.min(axis=1)))[code]
-    lo = np.clip(np.ceil((core_lo - reach) * fps + s0 - f0), 0, n_f).astype(np.int64)
-    hi = np.clip(np.floor((core_hi + reach) * fps + s0 - f0) + 1, 0, n_f).astype(np.int64)
-    sig = [P[:, :, j].tobytes() for j in range(n_c)]
-    uniq = list(dict.fromkeys(sig))
-    grp = np.array([uniq.index(g) for g in sig])
-    rep = np.array([sig.index(g) for g in uniq])
+    core_lo, core_hi, lo, hi = dominance.windows(segs, code, th_b, th_a, cexp, fps, s0, f0, n_f)
+    uniq, grp, rep = dominance.channel_groups(P)
     alpha, th_b, th_a = alpha[:, rep], th_b[:, rep], th_a[:, rep]
     total = int(n_fs.sum())
     counts = np.maximum(hi - lo, 0)
