@@ -32,9 +32,9 @@ sys.path.insert(0, str(ROOT))
 from addon.core.analyze import analyze  # noqa: E402
 from addon.core.coart import animate, strength  # noqa: E402
 from addon.core.life import HEAD_CHANNELS, LIFE_CHANNELS, life, life_many, prosody  # noqa: E402
+from script_lines import distinct_lines  # noqa: E402  (bench_lines.py's lines, without bpy)
 
 BASE = "2fee2dd"   # the last commit before life_many and the per-line speed work (issue 9.11)
-SYLLABLES = ["ba", "ku", "di", "lo", "me", "sa", "ta", "ri", "no", "pe"]   # bench_lines.py's counter words
 
 TABLE5 = ROOT / "tests" / "data" / "table5_sentences.txt"
 TEXTS = [t for t in TABLE5.read_text(encoding="utf-8").splitlines() if t.strip() and not t.startswith("#")]
@@ -51,18 +51,6 @@ def timed(fn, *a, **kw):
     t = time.perf_counter()
     out = fn(*a, **kw)
     return out, time.perf_counter() - t
-
-
-def distinct_lines(n: int) -> list[str]:
-    """bench_lines.distinct_lines (that module needs bpy): a 1-8 word piece of a Table-5 sentence + a counter word."""
-    words = [t.split() for t in TEXTS]
-    out = []
-    for i in range(n):
-        w = words[i % len(words)]
-        k = 1 + (i * 7) % 8
-        j = (i // len(words)) % max(1, len(w) - k + 1) if k < len(w) else 0
-        out.append(" ".join(w[j:j + k] + ["".join(SYLLABLES[int(d)] for d in str(i))]))
-    return out
 
 
 def load_base_life(rev: str, tmp: str):

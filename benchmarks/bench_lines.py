@@ -116,24 +116,7 @@ def overlap_check(n: int) -> float:
     return time.perf_counter() - t0
 
 
-SYLLABLES = ["ba", "ku", "di", "lo", "me", "sa", "ta", "ri", "no", "pe"]   # CV: a counter word reads unambiguously
-
-
-def counter_word(i: int) -> str:
-    return "".join(SYLLABLES[int(d)] for d in str(i))
-
-
-def distinct_lines(n: int) -> list[str]:
-    """n different lines: a 1-8 word piece of a Table-5 sentence plus the line's own counter word."""
-    words = [s.split() for s in SENTENCES]
-    out = []
-    for i in range(n):
-        w = words[i % len(words)]
-        k = 1 + (i * 7) % 8
-        j = (i // len(words)) % max(1, len(w) - k + 1) if k < len(w) else 0
-        out.append(" ".join(w[j:j + k] + [counter_word(i)]))
-    assert len(set(out)) == n
-    return out
+from script_lines import counter_word, distinct_lines  # noqa: E402,F401  (bpy-free, shared)
 
 
 def full_generate(n: int, life: bool = True) -> dict:

@@ -40,6 +40,7 @@ sys.path.insert(0, ROOT)
 
 from addon.core import analyze as cur_analyze  # noqa: E402
 from addon.core import coart as cur_coart  # noqa: E402
+from script_lines import distinct_lines  # noqa: E402  (bench_lines.py's lines, without bpy)
 
 BASE = "d05455e"   # the last commit before the planning-speed work (issue 9.11)
 TABLE5 = os.path.join(ROOT, "tests", "data", "table5_sentences.txt")
@@ -221,23 +222,6 @@ def second_round(lines) -> int:
 # --- issue 9.11, session 4: the add-on's per-line planning (analyze + strength, frames="none") of distinct lines ---
 
 BASE_LINES = "2fee2dd"   # the last commit before the batch planning (coart.strength.animate_many_with)
-SYLLABLES = ["ba", "ku", "di", "lo", "me", "sa", "ta", "ri", "no", "pe"]
-
-
-def distinct_lines(n: int) -> list[str]:
-    """benchmarks/bench_lines.py's lines (that file needs bpy): a 1-8 word piece of a Table-5 sentence plus the
-    line's own counter word, so no two lines are equal."""
-    with open(TABLE5, encoding="utf-8") as fh:
-        words = [ln.split() for ln in fh if ln.strip() and not ln.startswith("#")]
-    out = []
-    for i in range(n):
-        w = words[i % len(words)]
-        k = 1 + (i * 7) % 8
-        j = (i // len(words)) % max(1, len(w) - k + 1) if k < len(w) else 0
-        out.append(" ".join(w[j:j + k] + ["".join(SYLLABLES[int(d)] for d in str(i))]))
-    return out
-
-
 def lines_round(n: int, tmp: str, chunk: int = 100) -> int:
     """Per-line CPU ms of analyze + strength over ``n`` distinct lines: the base (BASE_LINES, one animate_with per
     line), now one animate_with per line, and now strength.animate_many_with on ``chunk`` lines at a time (what
