@@ -157,11 +157,16 @@ class Pending:
 def _begin(analysis: dict, fps: float, start_frame: int, c: Controls, weights: bool = True,
            gains: dict | None = None, defer: bool = False) -> Pending:
     later = None
-    if defer and gains is not None and not weights:   # passes 3-4 wait for finish_many, which blends many lines at once
+    if defer and not weights:   # passes 3-4 wait for finish_many, which blends many lines at once
         timed, plan, ctx = _front(analysis, fps, start_frame, c)
-        r = {"timed": timed, "plan": plan, "frames": ctx.frames, "values": None, "mandatory": None,
-             "class_weights": None}
-        later = (timed, plan, ctx, c, gains)
+        # without gains, run_passes skips a long silent lead-in (leadin.gap): such a line is not deferred (gap()
+        # with margin 0 is None whenever it is None with run_passes' margin, which only narrows the gap)
+        if gains is None and leadin.gap(plan, ctx, c, 0) is not None:
+            r = run_passes(analysis, fps, start_frame, c, keep_blended=False)
+        else:
+            r = {"timed": timed, "plan": plan, "frames": ctx.frames, "values": None, "mandatory": None,
+                 "class_weights": None}
+            later = (timed, plan, ctx, c, gains)
     else:
         r = run_passes(analysis, fps, start_frame, c, keep_blended=False, gains=gains)
     # each part of the result is built from what it needs, which is then let go: a long clip's per-segment
@@ -214,7 +219,7 @@ def finish_many(pending: list) -> list[dict]:
 
 
 def _later_passes(pending: list) -> None:
-    """Passes 3-4 of the deferred lines (begin with gains and no frame weights): their dominance blends in batches
+    """Passes 3-4 of the deferred lines (begin with no frame weights): their dominance blends in batches
     of lines sharing controls (coart/manyblend.py), then each line's gains and constraints, as run_passes."""
     from .manyblend import blend_many
     by_controls: dict = {}
@@ -225,7 +230,8 @@ def _later_passes(pending: list) -> None:
         blended = blend_many([(p.later[1].segments, p.later[2]) for p in group], controls=c, target_of=scaled)
         for p, values in zip(group, blended):
             timed, plan, ctx, _, gains = p.later
-            values *= _frame_gains(gains, ctx, c)
+            if gains is not None:
+                values *= _frame_gains(gains, ctx, c)
             cls_w = np.zeros((ctx.count, targets.N_CLASSES))   # not wanted (frames="none"): nothing reads them
             fixed = constraints.apply(values, cls_w, ctx=ctx, timed=timed, plan=plan, controls=c, target_of=scaled)
             p.values, p.mandatory, p.later = values, fixed.mandatory, None

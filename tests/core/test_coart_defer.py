@@ -1,0 +1,59 @@
+"""coart.begin without strength gains and without frame weights (the batch path) defers its blend and constraints
+to finish_many, which blends many lines at once (coart/manyblend.py): the same dicts as animate line by line. A
+line with a long silent lead-in, which run_passes computes only around its gap (coart/leadin.py), is not deferred
+and still comes out as animate makes it."""
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from addon.core import analyze, coart
+from addon.core.coart import manyblend
+
+TEXTS = ["halo", "aku mendapat kiriman kado ulang tahun dari ibu", "bibi mama papa", "pagi, bapak! apa kabar?",
+         "ayah membaca koran setiap pagi sebelum berangkat kerja", "mama memukul bebek di kebun", "ya", "sudah"]
+
+
+def _late(a: dict, seconds: float) -> dict:
+    """The analysis with every time moved ``seconds`` later: a long silent lead-in."""
+    def walk(o):
+        if isinstance(o, dict):
+            return {k: (v + seconds if k in ("start", "end") and isinstance(v, (int, float)) else walk(v))
+                    for k, v in o.items()}
+        return [walk(v) for v in o] if isinstance(o, list) else o
+    out = walk(a)
+    out["duration"] = a["duration"] + seconds
+    return out
+
+
+def _js(docs) -> list[str]:
+    return [json.dumps(d) for d in docs]
+
+
+@pytest.mark.parametrize("fps,controls", [(24.0, {}), (25.0, {"style": "clear", "min_hold": 0.08, "jaw": 1.3})])
+def test_lines_without_gains_wait_for_finish_many_and_come_out_as_animate_makes_them(fps, controls, monkeypatch):
+    analyses = [analyze.analyze(t) for t in TEXTS]
+    pend = [coart.begin(a, fps, 1 + 30 * i, "none", **controls) for i, a in enumerate(analyses)]
+    assert all(p.later is not None and p.values is None for p in pend)
+    calls = []
+    real = manyblend.blend_many
+    monkeypatch.setattr(manyblend, "blend_many", lambda lines, **kw: calls.append(len(lines)) or real(lines, **kw))
+    got = coart.finish_many(pend)
+    assert calls == [len(TEXTS)]   # one batched blend for all the lines
+    want = [coart.animate(a, fps, 1 + 30 * i, "none", **controls) for i, a in enumerate(analyses)]
+    assert _js(got) == _js(want)
+
+
+@pytest.mark.parametrize("seconds", [80.0, 90.0, 600.0])   # about at, and well beyond, leadin.MIN_GAP frames
+def test_a_line_with_a_long_silent_lead_in_finishes_as_animate_makes_it(seconds):
+    a = _late(analyze.analyze("saya makan nasi, bapak pergi"), seconds)
+    p = coart.begin(a, 24.0, 1, "none")
+    if seconds == 600.0:
+        assert p.later is None   # computed around the gap right away (run_passes' lead-in shortcut)
+    assert _js(coart.finish_many([p])) == _js([coart.animate(a, 24.0, 1, "none")])
+
+
+def test_frame_weights_are_not_deferred():
+    p = coart.begin(analyze.analyze(TEXTS[1]), 24.0, 1, "weights")
+    assert p.later is None and p.values is not None
