@@ -80,3 +80,37 @@ def evaluate(kx: np.ndarray, ky: np.ndarray, x: np.ndarray, mode: str = "bezier"
         return np.full_like(x, ky[0])
     k = np.clip(np.searchsorted(kx, x, side="right") - 1, 0, len(kx) - 2)
     return _interp(_coefs(kx, ky, _tangents(kx, ky), np.arange(len(kx) - 1)), k, x, mode)[0]
+
+
+def evaluate_many(curves, x: np.ndarray, mode: str = "bezier") -> np.ndarray:
+    """(len(curves), len(x)): row i = evaluate(*curves[i], x, mode), bit for bit, in one pass over all the keys
+    (the report samples 16 channels of a few keys each: per-curve calls were mostly numpy overhead). The curves'
+    keys are laid end to end (_tangents' ``first``/``last``); every step is elementwise, so each value is the same
+    IEEE operation as alone. One exception: a key at a curve's end gets slope +0.0 alone, but here its dl/dr are
+    the (zeroed) secants across the seam, which may give -0.0, so the ends are set to +0.0 again."""
+    x = np.asarray(x, float)
+    out = np.empty((len(curves), len(x)))
+    multi, kxs, kys = [], [], []
+    for i, (kx, ky) in enumerate(curves):
+        kx, ky = np.asarray(kx, float), np.asarray(ky, float)
+        if len(kx) == 1:
+            out[i] = ky[0]
+        else:
+            multi.append(i)
+            kxs.append(kx)
+            kys.append(ky)
+    if not multi:
+        return out
+    sizes = np.array([len(k) for k in kxs])
+    start = np.concatenate(([0], np.cumsum(sizes)[:-1]))
+    KX, KY = np.concatenate(kxs), np.concatenate(kys)
+    first, last = np.zeros(len(KX), bool), np.zeros(len(KX), bool)
+    first[start], last[start + sizes - 1] = True, True
+    tan = _tangents(KX, KY, first, last)
+    tan[0][first | last] = 0.0
+    coef = _coefs(KX, KY, tan, np.flatnonzero(~last))
+    # curve c's interval k is column start[c] - c + k (each curve before it has one interval fewer than keys)
+    g = np.concatenate([np.clip(np.searchsorted(kx, x, side="right") - 1, 0, len(kx) - 2) + (s - c)
+                        for c, (kx, s) in enumerate(zip(kxs, start))])
+    out[multi] = _interp(coef, g, np.tile(x, len(multi)), mode)[0].reshape(len(multi), len(x))
+    return out

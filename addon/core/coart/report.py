@@ -21,7 +21,7 @@ import numpy as np
 
 from ..errors import LafalInputError
 from ..phonemes import Viseme
-from . import constraints, contacts, hold, keys, segments, targets, timings
+from . import constraints, contacts, curve, hold, segments, targets, timings
 from .controls import Controls, make_controls
 from .tuning import FRAME_TOUCH
 
@@ -54,14 +54,18 @@ def sample(animation: dict):
         lo, hi = min(lo, arr[0, 0]), max(hi, arr[-1, 0])
     frames = np.arange(math.floor(lo), math.ceil(hi) + 1)
     values = np.zeros((len(frames), len(names)))
-    for j, name in enumerate(names):
-        if name in parsed:
-            values[:, j] = keys.evaluate(parsed[name][:, 0], parsed[name][:, 1], frames, "bezier")
+    have = [j for j, name in enumerate(names) if name in parsed]
+    if have:   # all channels in one pass, each value bit for bit what keys.evaluate gives (curve.evaluate_many)
+        values[:, have] = curve.evaluate_many([(parsed[names[j]][:, 0], parsed[names[j]][:, 1]) for j in have],
+                                              frames, "bezier").T
     return frames, values
 
 
-def _holds(y: np.ndarray, swing: float) -> list[tuple[float, int]]:
-    """(hold width in frames, frame index) of the significant extrema of y (zig-zag with hysteresis ``swing``)."""
+def _holds(y: list[float], swing: float) -> list[tuple[float, int]]:
+    """(hold width in frames, frame index) of the significant extrema of y (zig-zag with hysteresis ``swing``).
+    ``y`` is a list of Python floats (the same IEEE operations as on numpy scalars, several times faster); a width
+    is returned as numpy.float64 as when y was an array (round() of a numpy float rounds differently in the
+    report), or an int when both its ends are whole frames."""
     piv = []  # alternating significant extrema (index)
     direction, ext = 0, 0
     for i in range(1, len(y)):
@@ -90,7 +94,21 @@ def _holds(y: np.ndarray, swing: float) -> list[tuple[float, int]]:
         # interpolate the half-level crossings
         fl = (left - (sgn * (y[left] - level)) / max(sgn * (y[left] - y[left - 1]), 1e-12)) if left > a else left
         fr = (right + (sgn * (y[right] - level)) / max(sgn * (y[right] - y[right + 1]), 1e-12)) if right < b else right
-        out.append((fr - fl, k))
+        width = fr - fl
+        out.append((width if isinstance(width, int) else np.float64(width), k))
+    return out
+
+
+def channel_holds(V: np.ndarray, names, frames: np.ndarray, swing: float) -> list[tuple[float, str, int]]:
+    """(width, channel, frame) of every significant extremum on every channel (columns of V). A channel whose
+    range max - min is under ``swing`` has none: every |y[i] - y[j]| <= max - min exactly, rounding is monotone,
+    so no difference _holds computes reaches ``swing`` and it never records a pivot."""
+    out = []
+    span = V.max(axis=0) - V.min(axis=0) if len(V) else np.zeros(len(names))
+    f0 = int(frames[0]) if len(frames) else 0
+    for j in np.flatnonzero(span >= swing).tolist():
+        name = names[j]
+        out += [(w, name, f0 + k) for w, k in _holds(V[:, j].tolist(), swing)]
     return out
 
 
@@ -168,10 +186,7 @@ def report(animation: dict, analysis: dict | None = None) -> dict:
                 leads.append((s_f - frames[k]) / fps * 1000)
         else:
             misses.append(f"{sym}@{s_f:.1f}")
-    holds = []
-    for j, name in enumerate(names):
-        for w, k in _holds(V[:, j], SWING * c.intensity):
-            holds.append((w, name, int(frames[k])))
+    holds = channel_holds(V, names, frames, SWING * c.intensity)
     # min_hold in the whole frames the hold pass works in (coart/hold.py): 2 frames at 25 fps, not 2.08
     w = hold.frames_for(c.effective_min_hold, fps)
     min_hold_f = w if w > 1 else c.effective_min_hold * fps

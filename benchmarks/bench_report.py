@@ -1,0 +1,69 @@
+"""Cost of the lip-sync report (issue 9.11: the batch prints one per shot; it was ~43 % of a 2,000-shot batch's CPU).
+
+N distinct lines (script_lines.distinct_lines, analyze + animate(frames="none"), 24 fps, and every 4th line at 30 fps
+with other controls) are reported by the report before the speed work (tests/core/report_reference.py, a verbatim
+copy of coart/report.py at da92567) and by the current coart.report, in the same process, taking turns within each
+round; the figure is the best round's CPU time (time.process_time) per report: the machine is shared, read the
+ratio. Every report is checked to be exactly the reference's (keys, values, types, float bits). Also
+problems.report_lines (what the batch prints per shot) with the current report.
+
+Run: .venv/bin/python benchmarks/bench_report.py [--lines 300] [--rounds 5]
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, ROOT)
+
+from addon.core.analyze import analyze  # noqa: E402
+from addon.core.coart import animate, report  # noqa: E402
+from addon.core.exchange import problems  # noqa: E402
+from script_lines import distinct_lines  # noqa: E402
+from tests.core import report_reference as ref  # noqa: E402
+
+
+def make(n: int) -> list[tuple[dict, dict]]:
+    out = []
+    for i, text in enumerate(distinct_lines(n)):
+        a = analyze(text)
+        ctl = {"fps": 30, "intensity": 0.8, "min_hold": 0.1} if i % 4 == 3 else {"fps": 24}
+        out.append((animate(a, frames="none", **ctl), a))
+    return out
+
+
+def cpu_ms(fn, data) -> float:
+    t0 = time.process_time()
+    for an, a in data:
+        fn(an, a)
+    return (time.process_time() - t0) / len(data) * 1000
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--lines", type=int, default=300)
+    ap.add_argument("--rounds", type=int, default=5)
+    args = ap.parse_args()
+    data = make(args.lines)
+    for an, a in data:                                  # same output, line by line
+        ref.assert_exact(report(an, a), ref.report(an, a))
+        ref.assert_exact(report(an), ref.report(an))
+    print(f"{len(data)} distinct lines: every report exactly the reference's (with and without the analysis)")
+    lines_new = lambda an, a: problems.report_lines(a, an)  # noqa: E731
+    best = {"old": float("inf"), "new": float("inf"), "lines": float("inf")}
+    for _ in range(args.rounds):
+        best["old"] = min(best["old"], cpu_ms(ref.report, data))
+        best["new"] = min(best["new"], cpu_ms(report, data))
+        best["lines"] = min(best["lines"], cpu_ms(lines_new, data))
+    print(f"report, CPU ms/report (best of {args.rounds} rounds, same process):")
+    print(f"  old (da92567, tests/core/report_reference.py): {best['old']:7.3f}")
+    print(f"  new (coart.report):                            {best['new']:7.3f}")
+    print(f"  ratio old/new:                                 {best['old'] / best['new']:7.2f}x")
+    print(f"problems.report_lines (the batch's per-shot text), new: {best['lines']:7.3f} ms/line")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,225 @@
+"""The lip-sync report as it was before the speed work (issue 9.11, commit da92567): coart/report.py verbatim
+but for the imports, so tests/core/test_report_exact.py and benchmarks/bench_report.py can check that the faster
+report gives exactly the same dict. Not in addon/: the add-on never uses it."""
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from addon.core.errors import LafalInputError
+from addon.core.phonemes import Viseme
+from addon.core.coart import constraints, contacts, hold, keys, segments, targets, timings
+from addon.core.coart.controls import Controls, make_controls
+from addon.core.coart.tuning import FRAME_TOUCH
+
+SWING = 0.1     # a change smaller than this (times intensity) is not a shape
+FLICKER = 0.75  # a hold shorter than this fraction of min_hold is a flicker
+TOL = 0.005     # closure / target check tolerance
+
+
+def _controls(animation) -> Controls:
+    raw = animation.get("controls") or {}
+    return make_controls(**{k: v for k, v in raw.items() if k in Controls.__dataclass_fields__})
+
+
+def sample(animation: dict):
+    """(frames, values (n, C)) at integer frames over the animation's range."""
+    chans = animation.get("channels")
+    if not isinstance(chans, dict) or not chans:
+        raise LafalInputError("The animation has no \"channels\"; expected the JSON of animate.")
+    names = targets.channels()
+    lo, hi = math.inf, -math.inf
+    parsed = {}
+    for name, kl in chans.items():
+        try:
+            arr = np.asarray(kl, dtype=float).reshape(-1, 2)
+        except (TypeError, ValueError):
+            raise LafalInputError(f"The channel {name} must be a list of [frame, value] pairs.") from None
+        if len(arr) == 0 or not np.all(np.isfinite(arr)) or np.any(np.diff(arr[:, 0]) <= 0):
+            raise LafalInputError(f"The channel {name} needs keys with increasing frames and finite values.")
+        parsed[name] = arr
+        lo, hi = min(lo, arr[0, 0]), max(hi, arr[-1, 0])
+    frames = np.arange(math.floor(lo), math.ceil(hi) + 1)
+    values = np.zeros((len(frames), len(names)))
+    for j, name in enumerate(names):
+        if name in parsed:
+            values[:, j] = keys.evaluate(parsed[name][:, 0], parsed[name][:, 1], frames, "bezier")
+    return frames, values
+
+
+def _holds(y: np.ndarray, swing: float) -> list[tuple[float, int]]:
+    """(hold width in frames, frame index) of the significant extrema of y (zig-zag with hysteresis ``swing``)."""
+    piv = []  # alternating significant extrema (index)
+    direction, ext = 0, 0
+    for i in range(1, len(y)):
+        if direction >= 0 and y[i] >= y[ext] or direction <= 0 and y[i] <= y[ext]:
+            if direction == 0 and abs(y[i] - y[0]) < swing:
+                continue
+            ext = i if (direction != 0 or abs(y[i] - y[0]) >= swing) else ext
+            if direction == 0:
+                direction = 1 if y[i] > y[0] else -1
+                piv.append(0)
+            continue
+        if abs(y[i] - y[ext]) >= swing:
+            piv.append(ext)
+            direction, ext = -direction, i
+    out = []
+    for a, k, b in zip(piv, piv[1:], piv[2:]):
+        prom = min(abs(y[k] - y[a]), abs(y[k] - y[b]))
+        level = y[k] - math.copysign(prom / 2, y[k] - y[a])
+        sgn = 1 if y[k] > y[a] else -1
+        left = k
+        while left > a and sgn * (y[left - 1] - level) > 0:
+            left -= 1
+        right = k
+        while right < b and sgn * (y[right + 1] - level) > 0:
+            right += 1
+        # interpolate the half-level crossings
+        fl = (left - (sgn * (y[left] - level)) / max(sgn * (y[left] - y[left - 1]), 1e-12)) if left > a else left
+        fr = (right + (sgn * (y[right] - level)) / max(sgn * (y[right] - y[right + 1]), 1e-12)) if right < b else right
+        out.append((fr - fl, k))
+    return out
+
+
+class SoundFrames(NamedTuple):
+    """A phoneme's sound interval in frames (absolute, start_frame included), as the report measures it."""
+    symbol: str
+    viseme: Viseme
+    start: float
+    end: float
+
+
+def _moments(holds):
+    """One event per moment: short holds on several channels within a frame of each other are one shape."""
+    return [h for k, h in enumerate(holds) if k == 0 or h[2] - holds[k - 1][2] > 1]
+
+
+def designed_frames(ph: list[SoundFrames], window: int) -> set[int]:
+    """Frames of the designed short contacts: the same frames the constraints pass designed (coart/contacts.py
+    computes them for both)."""
+    if window <= 1 or not ph:
+        return set()
+    sounds = contacts.SoundSpans.of([p.symbol for p in ph], [p.viseme for p in ph], [p.start for p in ph],
+                                    [p.end for p in ph], constraints.constrained_classes())
+    closures = contacts.contact_frames(sounds, window)
+    return contacts.designed_frames(sounds, closures, contacts.vowel_frames(sounds, closures))
+
+
+def _rest_rule(animation, analysis, c, fps, start_frame):
+    """(start frame, end frame) of a pause -> should it be at rest? The animation's own "pauses" say so when it has
+    them; otherwise the rule of the segments pass (length, and the sentence pauses of the analysis if given)."""
+    marked = animation.get("pauses")
+    if isinstance(marked, list) and marked and analysis is None:
+        spans = sorted((float(p["start_frame"]), float(p["end_frame"])) for p in marked
+                       if isinstance(p, dict) and p.get("rest") is True)
+        return lambda a, b: any(sa - 1e-3 <= 0.5 * (a + b) <= sb + 1e-3 for sa, sb in spans)
+    longs = [(start_frame + x * fps, start_frame + y * fps) for x, y in timings.long_pauses(analysis or {})]
+    return lambda a, b: segments.rests((b - a) / fps, any(x < b - FRAME_TOUCH and y > a + FRAME_TOUCH
+                                                          for x, y in longs), c)
+
+
+def report(animation: dict, analysis: dict | None = None) -> dict:
+    if not isinstance(animation, dict):
+        raise LafalInputError("The animation must be a JSON object (the output of animate).")
+    try:
+        fps = float(animation["fps"])
+        start_frame = float(animation["start_frame"])
+    except (KeyError, TypeError, ValueError):
+        raise LafalInputError("The animation needs numeric \"fps\" and \"start_frame\".") from None
+    c = _controls(animation)
+    frames, V = sample(animation)
+    names = targets.channels()
+    if analysis is not None:
+        ph = [SoundFrames(p.symbol, p.viseme, start_frame + p.start * fps, start_frame + p.end * fps)
+              for p in timings.read(analysis)]
+    else:
+        ph = [SoundFrames(p["symbol"], int(p["viseme"]), float(p["start_frame"]), float(p["end_frame"]))
+              for p in animation.get("phonemes", [])]
+    rl = constraints.rules()
+    counts = {k: [0, 0] for k in rl}
+    leads, misses = [], []
+    for sym, vis, s_f, e_f in ph:
+        if vis not in rl:
+            continue
+        tgt = targets.scale(targets.phoneme_target(sym), c)
+        cand = [f for f in constraints.candidate_frames(s_f, e_f) if frames[0] <= f <= frames[-1]]
+        idx = np.array(cand, dtype=int) - int(frames[0])
+        ok = constraints.satisfied(V[idx], tgt, rl[vis].rules, TOL) if len(idx) else np.zeros(0, bool)
+        counts[vis][0] += 1
+        if ok.any():
+            counts[vis][1] += 1
+            if vis == Viseme.BILABIAL:   # the closure lead: from the first closed frame to the sound start
+                k = int(idx[np.argmax(ok)])
+                while k > 0 and constraints.satisfied(V[k - 1:k], tgt, rl[vis].rules, TOL)[0]:
+                    k -= 1
+                leads.append((s_f - frames[k]) / fps * 1000)
+        else:
+            misses.append(f"{sym}@{s_f:.1f}")
+    holds = []
+    for j, name in enumerate(names):
+        for w, k in _holds(V[:, j], SWING * c.intensity):
+            holds.append((w, name, int(frames[k])))
+    # min_hold in the whole frames the hold pass works in (coart/hold.py): 2 frames at 25 fps, not 2.08
+    w = hold.frames_for(c.effective_min_hold, fps)
+    min_hold_f = w if w > 1 else c.effective_min_hold * fps
+    designed = designed_frames(ph, w)
+    short = sorted((h for h in holds if h[0] < FLICKER * min_hold_f), key=lambda h: h[2])
+    flickers = [h for h in short if h[2] not in designed]
+    contacts_1f = [h for h in short if h[2] in designed]
+    events, d_events = _moments(flickers), _moments(contacts_1f)
+    shortest = min((h for h in holds if h[2] not in designed or h[0] >= FLICKER * min_hold_f), default=None)
+    shortest_d = min(contacts_1f, default=None)
+    d = np.abs(np.diff(V, axis=0)) if len(V) > 1 else np.zeros((1, len(names)))
+    fi, cj = np.unravel_index(int(np.argmax(d)), d.shape)
+    rest = np.all(V <= 1e-3, axis=1)
+    long_p, long_ok, short_p, short_ok = 0, 0, 0, 0
+    should_rest = _rest_rule(animation, analysis, c, fps, start_frame)
+    for p0, p1 in zip(ph, ph[1:]):
+        e0, s1 = p0.end, p1.start
+        if s1 - e0 <= FRAME_TOUCH:
+            continue
+        inside = (frames > e0) & (frames < s1)
+        if should_rest(e0, s1):
+            long_p += 1
+            long_ok += bool(rest[inside].any())
+        else:
+            short_p += 1
+            short_ok += not bool(rest[inside].any())
+    rate = lambda k: (counts[k][1] / counts[k][0]) if counts[k][0] else None  # noqa: E731
+    return {
+        "fps": fps, "frames": int(len(frames)), "phonemes": len(ph),
+        "bilabials": counts[Viseme.BILABIAL][0], "bilabial_closure_rate": rate(Viseme.BILABIAL),
+        "labiodentals": counts[Viseme.LABIODENTAL][0], "labiodental_rate": rate(Viseme.LABIODENTAL),
+        "misses": misses,
+        "shortest_hold_frames": round(shortest[0], 2) if shortest else None,
+        "shortest_hold_ms": round(shortest[0] / fps * 1000, 1) if shortest else None,
+        "shortest_hold_at": f"{shortest[1]}@{shortest[2]}" if shortest else None,
+        "flicker_count": len(events), "flicker_threshold_ms": round(FLICKER * min_hold_f / fps * 1000, 1),
+        "flickers": [f"{n}@{f} ({w:.2f} frames)" for w, n, f in flickers[:20]],
+        "designed_contacts": len(d_events),
+        "designed_contacts_at": [f"{n}@{f} ({w:.2f} frames)" for w, n, f in contacts_1f[:20]],
+        "shortest_designed_hold_frames": round(shortest_d[0], 2) if shortest_d else None,
+        "largest_change": round(float(d[fi, cj]), 4), "largest_change_at": f"{names[cj]}@{int(frames[fi])}",
+        "lead_ms_setting": round(c.anticipation * 1000, 1),
+        "closure_lead_ms_measured": round(float(np.mean(leads)), 1) if leads else None,
+        "long_pauses": long_p, "long_pauses_at_rest": long_ok, "short_pauses": short_p, "short_pauses_held": short_ok,
+        "keys": int(sum(len(v) for v in animation["channels"].values())),
+    }
+
+
+
+def assert_exact(a, b, where="report"):
+    """Same structure, same types, same repr (repr tells -0.0 from 0.0 and shows every float bit)."""
+    assert type(a) is type(b), f"{where}: {type(a).__name__} != {type(b).__name__}"
+    if isinstance(a, dict):
+        assert list(a) == list(b), f"{where}: keys differ"
+        for k in a:
+            assert_exact(a[k], b[k], f"{where}[{k!r}]")
+    elif isinstance(a, (list, tuple)):
+        assert len(a) == len(b), f"{where}: lengths differ"
+        for i, (x, y) in enumerate(zip(a, b)):
+            assert_exact(x, y, f"{where}[{i}]")
+    else:
+        assert repr(a) == repr(b), f"{where}: {a!r} != {b!r}"

@@ -1,0 +1,159 @@
+"""The fast lip-sync report (issue 9.11: all channels sampled in one pass, holds on Python floats, flat channels
+skipped) gives exactly the dict of the report before the speed work (tests/core/report_reference.py): every key,
+every value, the same types (round() of a numpy float rounds differently) and the same float bits."""
+from __future__ import annotations
+
+import copy
+import importlib.util
+
+import numpy as np
+import pytest
+
+from addon.core.analyze import analyze
+from addon.core.coart import animate, report as coart_report, strength
+from addon.core.coart.curve import evaluate, evaluate_many
+from addon.core.coart.report import sample
+from addon.core.errors import LafalInputError
+from addon.core.exchange import problems
+from tests.core import report_reference as ref
+from tests.helpers import ROOT
+
+_spec = importlib.util.spec_from_file_location("script_lines", ROOT / "benchmarks" / "script_lines.py")
+script_lines = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(script_lines)
+
+
+def _both(animation, analysis=None):
+    got = coart_report(copy.deepcopy(animation), copy.deepcopy(analysis))
+    ref.assert_exact(got, ref.report(animation, analysis))
+    return got
+
+
+LINES = script_lines.distinct_lines(120)
+CONTROLS = [{}, {"intensity": 0.5}, {"intensity": 1.7, "smoothing": 0.0}, {"anticipation": 0.0, "min_hold": 0.0},
+            {"min_hold": 0.3, "style": "clear"}, {"jaw": 0.2, "lips": 2.0, "smoothing": 1.0}]
+FPS = [24, 25, 30, 12, 60, 23.976]
+
+
+@pytest.mark.parametrize("k", range(len(LINES)))
+def test_report_of_distinct_lines_is_exactly_the_reference(k):
+    a = analyze(LINES[k])
+    fps, ctl = FPS[k % len(FPS)], CONTROLS[(k // 2) % len(CONTROLS)]
+    start = (1, 100, -37, 0)[k % 4]
+    an = animate(a, fps=fps, start_frame=start, frames="none", **ctl)
+    _both(an, a)
+    _both(an)                                    # without the analysis: the animation's own phonemes and pauses
+    if k % 10 == 0:
+        _both(animate(a, fps=fps, start_frame=start, **ctl), a)     # with the per-frame weights
+    if k % 6 == 0:
+        _both(strength.animate_with(a, fps=fps, start_frame=start, frames="none", **ctl), a)
+
+
+def test_report_of_long_lines_with_pauses_is_exactly_the_reference():
+    text = ". ".join(script_lines.SENTENCES[:6]) + ", lalu... " + " ".join(LINES[:12])
+    a = analyze(text)
+    for fps in (24, 30):
+        an = animate(a, fps=fps, frames="none")
+        rep = _both(an, a)
+        assert rep["phonemes"] > 100 and rep["long_pauses"] + rep["short_pauses"] > 0
+        _both(an)
+
+
+def _chan(pairs):
+    return [[float(f), float(v)] for f, v in pairs]
+
+
+def _hand(channels, **extra):
+    an = {"fps": 24, "start_frame": 1, "channels": channels, "phonemes": [], "controls": {}}
+    an.update(extra)
+    return an
+
+
+def test_degenerate_animations_give_exactly_the_reference():
+    a = analyze("bapak memukul fafa")
+    base = animate(a, fps=24, frames="none")
+    names = list(base["channels"])
+    one = copy.deepcopy(base)                      # one key per channel
+    for n in names:
+        one["channels"][n] = one["channels"][n][:1]
+    _both(one, a)
+    _both(one)
+    flat = copy.deepcopy(base)                     # flat channels (a constant, zeros, -0.0)
+    for i, n in enumerate(names):
+        v = (0.0, -0.0, 0.3, 1.0)[i % 4]
+        flat["channels"][n] = _chan([(1, v), (9, v), (30, v)])
+    _both(flat, a)
+    _both(flat)
+    few = copy.deepcopy(base)                      # some channels missing, one unknown channel kept
+    for n in names[::3]:
+        del few["channels"][n]
+    few["channels"]["head_turn"] = _chan([(-5, 0.2), (80, -0.4)])
+    _both(few, a)
+    _both(few)
+    # zig-zags: many significant extrema (flickers, short holds), sub-frame keys, negative values
+    rng = np.random.default_rng(7)
+    for trial in range(40):
+        chans = {}
+        for n in names[: 1 + trial % len(names)]:
+            m = int(rng.integers(1, 30))
+            x = np.cumsum(rng.uniform(0.4, 6, m)) - 3
+            if trial % 2:
+                x = np.round(x) + np.arange(m)
+            y = rng.choice([0.0, 0.05, 0.2, 0.9, -0.1], m) if trial % 3 else rng.uniform(-0.2, 1.2, m)
+            chans[n] = _chan(zip(x, y))
+        an = _hand(chans, fps=float(rng.choice([24, 25, 30, 8])),
+                   controls={"intensity": float(rng.choice([1.0, 0.3, 2.0])),
+                             "min_hold": float(rng.choice([1 / 12, 0.0, 0.3]))},
+                   phonemes=copy.deepcopy(base["phonemes"]), pauses=copy.deepcopy(base.get("pauses", [])))
+        _both(an)
+        _both(an, a)
+
+
+def test_all_channels_sampled_at_once_equal_each_curve_bit_for_bit():
+    rng = np.random.default_rng(3)
+    x = np.arange(-40, 140, dtype=float)
+    for _ in range(300):
+        curves = []
+        for _ in range(int(rng.integers(1, 18))):
+            n = int(rng.integers(1, 12))
+            kx = np.cumsum(rng.uniform(1.0, 9, n)) + rng.uniform(-20, 20)
+            ky = rng.choice([0.0, -0.0, 0.5, 1.0, -0.3], n) if rng.random() < .5 else rng.uniform(-1, 1, n)
+            curves.append((kx, ky))
+        for mode in ("bezier", "linear"):
+            want = np.stack([evaluate(kx, ky, x, mode) for kx, ky in curves])
+            assert evaluate_many(curves, x, mode).tobytes() == want.tobytes()
+
+
+def test_sample_is_exactly_the_reference_sample():
+    for k in range(0, 120, 7):
+        a = analyze(LINES[k])
+        an = animate(a, fps=FPS[k % len(FPS)], frames="none")
+        f1, v1 = sample(an)
+        f0, v0 = ref.sample(an)
+        assert f1.tobytes() == f0.tobytes() and f1.dtype == f0.dtype
+        assert v1.tobytes() == v0.tobytes()
+
+
+@pytest.mark.parametrize("bad", [
+    {"fps": 24, "start_frame": 1},
+    {"fps": 24, "start_frame": 1, "channels": {}},
+    {"fps": 24, "start_frame": 1, "channels": {"AU25_LipsPart": [[1, 0.0], [1, 0.5]]}},
+    {"fps": 24, "start_frame": 1, "channels": {"AU25_LipsPart": [[1, 0.0], [2, float("nan")]]}},
+    {"fps": 24, "start_frame": 1, "channels": {"AU25_LipsPart": [[1, 0.0]], "AU26_JawDrop": "x"}},
+    {"fps": 24, "start_frame": 1, "channels": {"AU25_LipsPart": []}},
+    {"fps": "x", "start_frame": 1, "channels": {"AU25_LipsPart": [[1, 0.0]]}},
+])
+def test_bad_animations_fail_with_the_same_message(bad):
+    with pytest.raises(LafalInputError) as want:
+        ref.report(bad)
+    with pytest.raises(LafalInputError) as got:
+        coart_report(bad)
+    assert str(got.value) == str(want.value)
+
+
+def test_problems_check_carries_the_exact_report():
+    for k in range(0, 120, 11):
+        a = analyze(LINES[k])
+        an = animate(a, fps=24, start_frame=50, frames="none")
+        chk = problems.check(a, an)
+        ref.assert_exact(chk["report"], ref.report(an, a))
