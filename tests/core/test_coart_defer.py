@@ -57,3 +57,28 @@ def test_a_line_with_a_long_silent_lead_in_finishes_as_animate_makes_it(seconds)
 def test_frame_weights_are_not_deferred():
     p = coart.begin(analyze.analyze(TEXTS[1]), 24.0, 1, "weights")
     assert p.later is None and p.values is not None
+
+
+@pytest.mark.parametrize("stack", [None, 100])   # 100 frames: a batch of a line or two
+@pytest.mark.parametrize("controls", [{}, {"min_hold": 0.0}, {"min_hold": 0.2, "intensity": 0.6}])
+def test_constraints_of_many_lines_at_once_equal_one_line_at_a_time(stack, controls, monkeypatch):
+    import numpy as np
+
+    from addon.core.coart import animation, constraints, dominance
+    if stack is not None:
+        monkeypatch.setattr(constraints, "STACK", stack)
+    c = coart.make_controls(**controls)
+    scaled = animation._target_of(c)
+    lines = []
+    for i, t in enumerate(TEXTS + ["a", "mm"]):
+        fps = (24.0, 25.0, 60.0)[i % 3]
+        timed, plan, ctx = animation._front(analyze.analyze(t), fps, 1 + 7 * i, c)
+        v, w = dominance.blend(plan.segments, ctx=ctx, controls=c, target_of=scaled)
+        lines.append((v, w, ctx, timed, plan))
+    one = [(v.copy(), w.copy()) for v, w, *_ in lines]
+    want = [constraints.apply(v, w, ctx=ctx, timed=timed, plan=plan, controls=c, target_of=scaled)
+            for (v, w), (_, _, ctx, timed, plan) in zip(one, lines)]
+    got = constraints.apply_many(lines, controls=c, target_of=scaled)
+    for (v1, w1), r1, (v2, w2, *_), r2 in zip(one, want, lines, got):
+        assert v1.tobytes() == v2.tobytes() and w1.tobytes() == w2.tobytes()
+        assert np.array_equal(r1.mandatory, r2.mandatory) and r1.closure_frames == r2.closure_frames

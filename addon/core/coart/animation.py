@@ -228,12 +228,14 @@ def _later_passes(pending: list) -> None:
     for c, group in by_controls.items():
         scaled = _target_of(c)
         blended = blend_many([(p.later[1].segments, p.later[2]) for p in group], controls=c, target_of=scaled)
+        lines = []
         for p, values in zip(group, blended):
             timed, plan, ctx, _, gains = p.later
             if gains is not None:
                 values *= _frame_gains(gains, ctx, c)
             cls_w = np.zeros((ctx.count, targets.N_CLASSES))   # not wanted (frames="none"): nothing reads them
-            fixed = constraints.apply(values, cls_w, ctx=ctx, timed=timed, plan=plan, controls=c, target_of=scaled)
+            lines.append((values, cls_w, ctx, timed, plan))
+        for p, (values, *_), fixed in zip(group, lines, constraints.apply_many(lines, controls=c, target_of=scaled)):
             p.values, p.mandatory, p.later = values, fixed.mandatory, None
 
 

@@ -196,6 +196,29 @@ def apply(values: np.ndarray, class_weights: np.ndarray, *, ctx: FrameContext, t
     6. one more filter, only on frames no constraint fixed (hold.settle: the dips a re-imposed closure leaves);
     7. clamp to [0, intensity].
     """
+    st = _steps_1_3(values, class_weights, ctx=ctx, timed=timed, plan=plan, controls=controls, target_of=target_of)
+    hold.apply(values, st.window)
+    _step_5(values, st)
+    # Re-imposing a closure can leave a one-frame dip or peak right beside it (AU23 0.44 at the closure, 0.12, then
+    # the vowel's 0.23): filter once more, closing first so the fixed frames count as they are, and change only the
+    # frames no constraint fixed.
+    if st.window > 1:
+        hold.settle(values, st.window, st.mandatory | st.rest[:, None])
+    np.clip(values, 0.0, controls.intensity, out=values)
+    return Result(st.mandatory, st.closure_frames)
+
+
+class _State(NamedTuple):
+    """What steps 1-3 leave for the steps after the hold filter."""
+    rest: np.ndarray
+    mandatory: np.ndarray
+    window: int
+    pulls: list
+    squeezed: object
+    closure_frames: dict
+
+
+def _steps_1_3(values, class_weights, *, ctx, timed, plan, controls, target_of) -> _State:
     rest = relax_pauses(values, class_weights, ctx=ctx, pauses=plan.pauses, lead=controls.anticipation)
     mandatory = np.zeros(values.shape, dtype=bool)
     mandatory[rest] = True  # rest inside long pauses must come out exact through the keys
@@ -211,16 +234,65 @@ def apply(values: np.ndarray, class_weights: np.ndarray, *, ctx: FrameContext, t
     squeezed = openings.open_vowels(values, mandatory, ctx=ctx, sounds=sounds, closures=closures,
                                     vowels=contacts.vowel_frames(sounds, closures), window=window,
                                     target_of=target_of)
-    hold.apply(values, window)
-    values[rest] = 0.0
-    for p in pulls:                     # the hold pass may not undo a closure or a labiodental contact
+    return _State(rest, mandatory, window, pulls, squeezed, closure_frames)
+
+
+def _step_5(values, st: _State) -> None:
+    values[st.rest] = 0.0
+    for p in st.pulls:                  # the hold pass may not undo a closure or a labiodental contact
         pull(values, p)
-    if squeezed is not None:            # nor fill away a vowel's own frames between them
-        values[squeezed.rows] = squeezed.values
-    # Re-imposing a closure can leave a one-frame dip or peak right beside it (AU23 0.44 at the closure, 0.12, then
-    # the vowel's 0.23): filter once more, closing first so the fixed frames count as they are, and change only the
-    # frames no constraint fixed.
-    if window > 1:
-        hold.settle(values, window, mandatory | rest[:, None])
-    np.clip(values, 0.0, controls.intensity, out=values)
-    return Result(mandatory, closure_frames)
+    if st.squeezed is not None:         # nor fill away a vowel's own frames between them
+        values[st.squeezed.rows] = st.squeezed.values
+
+
+def apply_many(lines, *, controls, target_of) -> list[Result]:
+    """[apply(values, class_weights, ctx=ctx, timed=timed, plan=plan, ...) for (values, class_weights, ctx, timed,
+    plan) in lines], the same arrays and results: steps 1-3 and 5 line by line, the two hold filters and the clamp
+    (steps 4, 6, 7) over the lines' rows stacked (hold.Stacked; elementwise or within each line's own rows), for
+    the lines of one min-hold window of 2 frames or more and of 2 to hold.WHOLE frames; other lines as apply()."""
+    out: list = [None] * len(lines)
+    groups: dict[int, list] = {}
+    for i, (values, cls_w, ctx, timed, plan) in enumerate(lines):
+        w = hold.frames_for(controls.effective_min_hold, ctx.fps)
+        if w > 1 and 2 <= len(values) <= hold.WHOLE:
+            groups.setdefault(w, []).append(i)
+        else:
+            out[i] = apply(values, cls_w, ctx=ctx, timed=timed, plan=plan, controls=controls, target_of=target_of)
+    for w, lines_w in groups.items():
+        for group in _batches(lines_w, [len(lines[i][0]) for i in lines_w]):
+            _apply_stacked(lines, group, w, out, controls, target_of)
+    return out
+
+
+STACK = 1 << 15   # frames stacked at a time (bounds the filters' temporaries)
+
+
+def _batches(items: list, sizes: list) -> list[list]:
+    out, now, size = [], [], 0
+    for it, n in zip(items, sizes):
+        if now and size + n > STACK:
+            out.append(now)
+            now, size = [], 0
+        now.append(it)
+        size += n
+    return out + [now] if now else out
+
+
+def _apply_stacked(lines, group: list, w: int, out: list, controls, target_of) -> None:
+    vals = [lines[i][0] for i in group]
+    states = [_steps_1_3(lines[i][0], lines[i][1], ctx=lines[i][2], timed=lines[i][3], plan=lines[i][4],
+                         controls=controls, target_of=target_of) for i in group]
+    ns = [len(v) for v in vals]
+    bounds = np.cumsum([0] + ns).tolist()
+    stack = hold.Stacked(ns, w)
+    y = stack.closing(stack.opening(np.concatenate(vals)))          # step 4: hold.apply
+    for v, a, b, st in zip(vals, bounds, bounds[1:], states):
+        v[...] = y[a:b]
+        _step_5(v, st)
+    y = np.concatenate(vals)                                        # step 6: hold.settle
+    fixed = np.concatenate([st.mandatory | st.rest[:, None] for st in states])
+    np.copyto(y, stack.opening(stack.closing(y)), where=~fixed)
+    np.clip(y, 0.0, controls.intensity, out=y)                      # step 7
+    for i, v, a, b, st in zip(group, vals, bounds, bounds[1:], states):
+        v[...] = y[a:b]
+        out[i] = Result(st.mandatory, st.closure_frames)

@@ -19,6 +19,8 @@ flicker), so both count exactly the same frames: both build SoundSpans and call 
 """
 from __future__ import annotations
 
+import bisect
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -92,8 +94,20 @@ def designed_frames(sounds: SoundSpans, contacts: ContactFrames, vowels: VowelFr
     return out
 
 
+SMALL = 64   # spans/phonemes up to which the functions below work on Python ints and floats (the same values;
+             # a dialogue line has a few dozen, where numpy's per-call cost is most of the time)
+
+
 def ranges(first: np.ndarray, last: np.ndarray):
     """Concatenated integer ranges first..last (inclusive) and the index of the range each element belongs to."""
+    if len(first) <= SMALL:
+        frames: list = []
+        owner: list = []
+        for k, (a, b) in enumerate(zip(first.tolist(), last.tolist())):
+            if b >= a:
+                frames.extend(range(a, b + 1))
+                owner.extend([k] * (b - a + 1))
+        return np.array(frames, dtype=np.int64), np.array(owner, dtype=np.int64)
     counts = np.maximum(last - first + 1, 0)
     owner = np.repeat(np.arange(len(first)), counts)
     offs = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
@@ -109,6 +123,10 @@ def closure_spans(s_f, e_f, constrained, window: int):
     """First and last closure frame (inclusive int arrays) of every constrained phoneme, in phoneme order.
     ``s_f``/``e_f``: sound intervals of *all* phonemes in frames, ``constrained``: bool mask (p/b/m/f/v),
     ``window``: the min-hold window in frames (module doc)."""
+    if len(s_f) <= SMALL:
+        first, last = _closure_spans_small(np.asarray(s_f, float).tolist(), np.asarray(e_f, float).tolist(),
+                                           np.asarray(constrained, bool).tolist(), window)
+        return _separate(np.array(first, dtype=np.int64), np.array(last, dtype=np.int64))
     s_f, e_f = np.asarray(s_f, float), np.asarray(e_f, float)
     constrained = np.asarray(constrained, bool)
     lo, hi = sound_frames(s_f, e_f)
@@ -140,6 +158,48 @@ def closure_spans(s_f, e_f, constrained, window: int):
     return first, last
 
 
+def _closure_spans_small(s_f: list, e_f: list, constrained: list, window: int):
+    """closure_spans on lists, step by step the same values (every frame is a whole number, exact as a float)."""
+    inf = math.inf
+    lo = [math.ceil(s - FRAME_EPS) for s in s_f]
+    hi = [math.ceil(e - FRAME_EPS) - 1 for e in e_f]
+    ids = [i for i, c in enumerate(constrained) if c]
+    first, last = [], []
+    for i in ids:
+        if lo[i] > hi[i]:
+            near = math.floor(0.5 * (s_f[i] + e_f[i]) + 0.5)
+            first.append(near)
+            last.append(near)
+        else:
+            first.append(lo[i])
+            last.append(hi[i])
+    if window <= 1 or not ids:
+        return first, last
+    last_before = []                        # last closure frame up to each phoneme
+    m, k = -inf, 0
+    for i in range(len(s_f)):
+        if k < len(ids) and ids[k] == i:
+            m = max(m, last[k])
+            k += 1
+        last_before.append(m)
+    out = []
+    for i, a, b in zip(ids, first, last):
+        need = max(window - (b - a + 1), 0)
+        prev = i - 1
+        if prev >= 0:
+            prev_hi = hi[prev]
+            closure_before_prev = last_before[prev - 1] if prev >= 1 else -inf
+            own_lo = max(lo[prev], closure_before_prev + 1)
+            own = max(min(prev_hi, a - 1) - own_lo + 1, 0) if not constrained[prev] else 0
+            closure_to_prev = last_before[prev]
+        else:
+            prev_hi, own, closure_to_prev = -inf, 0, -inf
+        gap = min(max(a - 1 - max(prev_hi, closure_to_prev), 0), need)
+        take = gap + min(max(own - window, 0), need - gap)
+        out.append(int(a - take))
+    return out, last
+
+
 def _separate(first: np.ndarray, last: np.ndarray):
     """Constrained phonemes in a row ("mf", "mb") must not share a frame (the later one would undo the earlier one):
     the later span starts after the earlier one ends; if nothing would be left of it, the earlier one ends a frame
@@ -158,6 +218,10 @@ def _separate(first: np.ndarray, last: np.ndarray):
 def vowel_spans(s_f, e_f, symbols, constrained, first, last):
     """(phoneme indices, lo, hi) of every vowel's own frames (inclusive; hi < lo when a vowel keeps none), and
     whether a closure/contact frame touches the span on the left and on the right."""
+    if len(s_f) <= SMALL:
+        return _vowel_spans_small(np.asarray(s_f, float).tolist(), np.asarray(e_f, float).tolist(), symbols,
+                                  np.asarray(constrained, bool).tolist(), np.asarray(first).tolist(),
+                                  np.asarray(last).tolist())
     s_f, e_f = np.asarray(s_f, float), np.asarray(e_f, float)
     n = len(s_f)
     vow = set(phonemes.VOWELS)
@@ -181,9 +245,49 @@ def vowel_spans(s_f, e_f, symbols, constrained, first, last):
     return ids, v_lo.astype(np.int64), v_hi.astype(np.int64), before + 1 == v_lo, after - 1 == v_hi
 
 
+def _vowel_spans_small(s_f: list, e_f: list, symbols, constrained: list, first: list, last: list):
+    """vowel_spans on lists (the same values)."""
+    inf = math.inf
+    n = len(s_f)
+    vow = _VOWELS
+    ids = [i for i, s in enumerate(symbols) if s in vow]
+    if not ids:
+        z = np.zeros(0, np.int64)
+        return np.array(ids, dtype=np.int64), z, z, z.astype(bool), z.astype(bool)
+    lb, fa = [-inf] * n, [inf] * n
+    cid = [i for i, c in enumerate(constrained) if c]
+    for i, b in zip(cid, last):
+        lb[i] = b
+    for i, a in zip(cid, first):
+        fa[i] = a
+    for i in range(1, n):                   # last closure frame of phonemes up to i
+        lb[i] = max(lb[i - 1], lb[i])
+    for i in range(n - 2, -1, -1):          # first closure frame of phonemes from i on
+        fa[i] = min(fa[i + 1], fa[i])
+    v_lo, v_hi, c_before, c_after = [], [], [], []
+    for i in ids:
+        before = lb[i - 1] if i >= 1 else -inf
+        after = fa[i + 1] if i + 1 < n else inf
+        a = max(math.ceil(s_f[i] - FRAME_EPS), before + 1)
+        b = min(math.ceil(e_f[i] - FRAME_EPS) - 1, after - 1)
+        v_lo.append(a)
+        v_hi.append(b)
+        c_before.append(before + 1 == a)
+        c_after.append(after - 1 == b)
+    return (np.array(ids, dtype=np.int64), np.array(v_lo, dtype=np.int64), np.array(v_hi, dtype=np.int64),
+            np.array(c_before, dtype=bool), np.array(c_after, dtype=bool))
+
+
+_VOWELS = frozenset(phonemes.VOWELS)
+
+
 def span_limits(lo, hi, vid, constrained, first, last):
     """For vowel spans (lo, hi) of phonemes ``vid``: the first and last frame a span may grow to without touching a
     closure/contact frame (+-inf where none limits it)."""
+    if len(constrained) <= SMALL:
+        return _span_limits_small(np.asarray(lo).tolist(), np.asarray(hi).tolist(), np.asarray(vid).tolist(),
+                                  np.asarray(constrained, bool).tolist(), np.asarray(first).tolist(),
+                                  np.asarray(last).tolist())
     cid = np.flatnonzero(np.asarray(constrained, bool))
     if not len(cid):
         return np.full(len(lo), -np.inf), np.full(len(lo), np.inf)
@@ -191,6 +295,19 @@ def span_limits(lo, hi, vid, constrained, first, last):
     pl = np.where(k > 0, last[np.maximum(k - 1, 0)], -np.inf)
     nf = np.where(k < len(cid), first[np.minimum(k, len(cid) - 1)], np.inf)
     return np.minimum(pl + 1, lo), np.maximum(nf - 1, hi)
+
+
+def _span_limits_small(lo: list, hi: list, vid: list, constrained: list, first: list, last: list):
+    """span_limits on lists (the same values, as float arrays)."""
+    cid = [i for i, c in enumerate(constrained) if c]
+    if not cid:
+        return np.full(len(lo), -np.inf), np.full(len(lo), np.inf)
+    out_lo, out_hi = [], []
+    for a, b, v in zip(lo, hi, vid):
+        k = bisect.bisect_left(cid, v)                # constrained phonemes before vowel v: cid[:k]
+        out_lo.append(min(last[k - 1] + 1 if k > 0 else -math.inf, a))
+        out_hi.append(max(first[k] - 1 if k < len(cid) else math.inf, b))
+    return np.array(out_lo, dtype=float), np.array(out_hi, dtype=float)
 
 
 def vowel_target(symbol: str, frame: float, s_f: float, e_f: float) -> str:

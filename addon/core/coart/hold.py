@@ -74,3 +74,40 @@ def settle(values: np.ndarray, w: int, fixed: np.ndarray) -> None:
     for j in range(values.shape[1]):
         col = values[:, j]
         np.copyto(col, opening(closing(col, w), w), where=~fixed[:, j])
+
+
+# --- many lines at once (constraints.apply_many, issue 9.11): the same filters on the lines' rows stacked -------
+
+class Stacked:
+    """Lines' per-frame arrays stacked end to end (``ns``: frames per line, each >= 1), each padded with ``w - 1``
+    copies of its own edge rows, so one run of the filter over the stack gives every line's rows as _filter gives
+    them alone: a window of a line's rows only ever reaches its own padded block (min and max are exact, and taken
+    in the same order), the blocks are cut out again by ``ext``."""
+
+    def __init__(self, ns, w: int):
+        ns = np.asarray(ns, dtype=np.int64)
+        p = w - 1
+        self.w, self.p = w, p
+        off = np.cumsum(ns) - ns                    # each line's first row in the stack
+        size = ns + 2 * p
+        line = np.repeat(np.arange(len(ns)), size)
+        local = np.arange(int(size.sum())) - np.repeat(np.cumsum(size) - size, size) - p
+        self.idx = off[line] + np.minimum(np.maximum(local, 0), ns[line] - 1)   # padded block -> stacked row
+        self.ext = np.arange(int(ns.sum())) + 2 * p * np.repeat(np.arange(len(ns)), ns)   # ... and back
+
+    def _filter(self, y: np.ndarray, op1, op2) -> np.ndarray:
+        pad = y[self.idx]
+        n, p = len(pad) - 2 * self.p, self.p      # _filter over the whole padded stack
+        e = pad[:n + p].copy()
+        for k in range(1, self.w):
+            op1(e, pad[k:k + n + p], out=e)
+        out = e[:n].copy()
+        for k in range(1, self.w):
+            op2(out, e[k:k + n], out=out)
+        return out[self.ext]
+
+    def opening(self, y: np.ndarray) -> np.ndarray:
+        return self._filter(y, np.minimum, np.maximum)
+
+    def closing(self, y: np.ndarray) -> np.ndarray:
+        return self._filter(y, np.maximum, np.minimum)

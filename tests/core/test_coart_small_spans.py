@@ -1,0 +1,61 @@
+"""coart/contacts.py works on Python numbers for a dialogue line's few dozen phonemes (contacts.SMALL) and on numpy
+arrays beyond: both give the same arrays (values and dtypes) — closure and contact frames, vowel frames, the
+limits a vowel span may grow to, the ranges — on random sound intervals and on real lines."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from addon.core import analyze
+from addon.core.coart import constraints, contacts, hold, make_controls, timings
+
+
+def _same(a, b):
+    for x, y in zip(a, b, strict=True):
+        x, y = np.asarray(x), np.asarray(y)
+        assert x.dtype == y.dtype and x.shape == y.shape and x.tobytes() == y.tobytes()
+
+
+def _all(sounds, window):
+    cf = contacts.contact_frames(sounds, window)
+    vf = contacts.vowel_frames(sounds, cf)
+    lim = contacts.span_limits(vf.first, vf.last, vf.ids, sounds.constrained, cf.first, cf.last)
+    return [*cf[:3], *vf, *lim, *contacts.ranges(cf.first, cf.last), *contacts.ranges(vf.first, vf.last)]
+
+
+def _random_sounds(rng, n):
+    symbols = list(rng.choice(["a", "i", "u", "e", "o", "au", "b", "m", "p", "f", "v", "t", "s", "k", "n", "l"], n))
+    d = rng.choice([0.02, 0.04, 0.06, 0.09, 0.13, 0.2], n) * rng.uniform(0.5, 1.5, n)
+    t = np.concatenate([[0.0], np.cumsum(d)]) + rng.uniform(0, 0.3)
+    t[1:] += np.where(rng.random(n) < 0.1, rng.uniform(0, 0.5, n), 0).cumsum()   # some pauses
+    fps = rng.choice([24.0, 25.0, 30.0, 60.0])
+    start = int(rng.integers(-20, 200))
+    vis = [int(v) for v in (0 if s in "aiueo" or s == "au" else 3 if s in "bmp" else 4 if s in "fv" else 7
+                            for s in symbols)]
+    return contacts.SoundSpans.of(symbols, vis, start + t[:-1] * fps, start + t[1:] * fps, {3, 4})
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_python_and_numpy_spans_are_the_same_arrays(seed, monkeypatch):
+    rng = np.random.default_rng(seed)
+    sounds = _random_sounds(rng, int(rng.integers(0, 60)))
+    for window in (1, 2, 3, 5):
+        small = _all(sounds, window)
+        monkeypatch.setattr(contacts, "SMALL", -1)
+        big = _all(sounds, window)
+        monkeypatch.setattr(contacts, "SMALL", 64)
+        _same(small, big)
+
+
+@pytest.mark.parametrize("text", ["mama memukul bebek di kebun", "bibi, papa! ambil mbak", "ya", "fifa vivi afwan",
+                                  "saya makan nasi goreng di rumah makan padang"])
+def test_real_lines_give_the_same_spans_and_constraints(text, monkeypatch):
+    a = analyze.analyze(text)
+    timed = timings.read(a)
+    c = make_controls()
+    sounds = contacts.SoundSpans.of([p.symbol for p in timed], [p.viseme for p in timed],
+                                    np.array([1 + 24 * p.start for p in timed]), np.array([1 + 24 * p.end for p in timed]),
+                                    constraints.constrained_classes())
+    small = _all(sounds, hold.frames_for(c.effective_min_hold, 24))
+    monkeypatch.setattr(contacts, "SMALL", -1)
+    _same(small, _all(sounds, hold.frames_for(c.effective_min_hold, 24)))
