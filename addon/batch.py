@@ -19,7 +19,8 @@ import tempfile
 
 import bpy
 
-from .blender import bake as bake_mod, cast, compat, face, line, mapping, scene as scene_mod, targets, transaction
+from .blender import bake as bake_mod, cast, compat, face, line, mapping, packing, scene as scene_mod, targets, \
+    transaction
 from .core import tables
 from .core.coart.controls import control_specs
 from .core.commands import OneLineParser, quiet_broken_pipe
@@ -267,9 +268,10 @@ def _plan_write_save(args, scene, obj, rows, shots, engine, resolution, audio_di
         pool = workers.Pool.start() if len(shots) >= WORKERS_FROM else None
         try:
             with no_gc():   # every shot's plan is held until the write: a collection would walk them all (ui/job.py)
-                planned = _plan(args, reqs, shots, fps, obj, rows, pool)
-                # one transaction: a shot failing while it is written (or Ctrl-C) takes back every shot
-                results = transaction.write_lines(scene, planned, run, pool)
+                stage = _plan(args, reqs, shots, fps, obj, rows, pool)
+                # one transaction: a shot failing while it is written (or Ctrl-C) takes back every shot; written
+                # a part at a time while the workers make the next shots
+                planned, results = packing.write_staged(scene, stage, run, pool)
         finally:
             if pool is not None:
                 pool.close()
@@ -296,8 +298,8 @@ def _plan_write_save(args, scene, obj, rows, shots, engine, resolution, audio_di
     return 0
 
 
-def _plan(args, reqs, shots, fps, obj, rows, pool=None) -> list[tuple]:
-    """[(obj, rows, plan, curves)] of every shot (no scene change)."""
+def _plan(args, reqs, shots, fps, obj, rows, pool=None):
+    """Every shot placed (no scene change): the staging.Stager whose done() gives [(obj, rows, plan, curves)]."""
     if any(s.get("character") for s in shots):   # several characters: each shot on its speaker's face
         cast_of = {}
         for s in shots:
@@ -306,11 +308,10 @@ def _plan(args, reqs, shots, fps, obj, rows, pool=None) -> list[tuple]:
                 o = find_target(who)
                 line.validate_target(o)
                 cast_of[who] = (o, target_rows(o, args))
-        return cast.plan_cast([(r, *cast_of[s.get("character") or obj.name]) for r, s in zip(reqs, shots)], fps,
-                              args.start_frame, pool=pool, slim=True, report=True)
+        return cast.place_cast([(r, *cast_of[s.get("character") or obj.name]) for r, s in zip(reqs, shots)], fps,
+                               args.start_frame, pool=pool, slim=True, report=True)
     # slim + report: each shot's report is made with its keys, which then go (the writers read the curves)
-    return [(obj, rows, p, c) for p, c in line.plan_lines(reqs, fps, obj, rows, args.start_frame, pool=pool,
-                                                          slim=True, report=True)]
+    return line.stage_lines(reqs, fps, obj, rows, args.start_frame, pool=pool, slim=True, report=True)
 
 
 def _report(scene, results, planned, args) -> None:

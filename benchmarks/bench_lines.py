@@ -112,7 +112,7 @@ def overlap_check(n: int) -> float:
     plans = [(line.Plan(r, {}, {}, 24.0), {}) for r in reqs]
     spans = [(r.start_frame, r.start_frame + 15.0, i) for i, r in enumerate(reqs)]
     t0 = time.perf_counter()
-    line._warn_overlaps(plans, spans)
+    line._warn_overlaps(spans, [p.request for p, _ in plans], lambda i, t: plans[i][0].warnings.append(t))
     return time.perf_counter() - t0
 
 

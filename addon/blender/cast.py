@@ -32,21 +32,28 @@ def line_end(p, curves, fps: float) -> float:
 
 
 def plan_cast(items, fps: float, first_start: int, progress=None, pool=None, slim: bool = False,
-              report: bool = False) -> list[tuple]:
+              report: bool = False, ahead=None) -> list[tuple]:
     """``items``: [(LineRequest, obj, rows)]. Returns [(obj, rows, plan, curves)] (no scene change).
 
     A request without a start frame follows the previous line of the script (whoever spoke it) after
     ``line.GAP_S``; characters may talk over each other, but a character's own lines that overlap get a
     warning. Planned in two phases (blender/staging.py): the same plans as one line at a time."""
-    stage = staging.Stager(fps, pool, slim, report)
+    return place_cast(items, fps, first_start, progress, pool, slim, report, ahead).done()
+
+
+def place_cast(items, fps: float, first_start: int, progress=None, pool=None, slim: bool = False,
+               report: bool = False, ahead=None):
+    """plan_cast up to placing the lines: the staging.Stager, whose ``done()`` gives plan_cast's result (with a
+    pool the lines are being made in the workers meanwhile; ``ahead``: a run's staging.Ahead)."""
+    stage = staging.Stager(fps, pool, slim, report, ahead)
     stage.analyse_ahead([req for req, _, _ in items])
     next_start, last_end = first_start, {}
     for i, (req, obj, rows) in enumerate(items):
         if req.start_frame is None:
             req.start_frame = next_start
         pos = len(stage.out)
-        last = stage.add(req, obj, rows)
-        end = max(last, req.start_frame + stage.out[pos][2].analysis.get("duration", 0) * fps)
+        last, duration = stage.add(req, obj, rows)
+        end = max(last, req.start_frame + duration * fps)
         prev = last_end.get(obj.name)
         if prev is not None and req.start_frame < prev[1]:
             stage.warn(pos, f"Line {req.line_id} of {obj.name} (from frame {req.start_frame}) starts before "
@@ -56,4 +63,4 @@ def plan_cast(items, fps: float, first_start: int, progress=None, pool=None, sli
         next_start = int(math.ceil(end + line.GAP_S * fps))
         if progress is not None:
             progress(i + 1)
-    return stage.done()
+    return stage

@@ -53,6 +53,8 @@ class Plan:
     edits: list = field(default_factory=list)
     made_from: str = ""            # "text", "guide voice", "recording", "import: pg2", "edited timings"…
     report: list | None = None     # the lip-sync report lines, when made with the keys (blender/staging.py)
+    life: dict | None = None       # its life, when made with the keys in a worker (blender/jobs.py; packing reads it)
+    analysis_json: str = ""        # the JSON of its analysis, made there too (timings_store stores it)
 
 
 def validate_target(obj) -> None:
@@ -141,7 +143,7 @@ def check_start(line_id, start_frame) -> None:
 
 # Planning (no scene change) is in planning.py; its names are this module's too (line.plan, line.GAP_S…), read
 # on first use so that either module may be imported first.
-_PLANNING = frozenset(['GAP_S', '_OVERLAP', '_animate', '_warn_overlaps', 'begin', 'checked_curves', 'curves_for', 'frames_for', 'limits', 'overlap_warning', 'plan', 'plan_from', 'plan_lines', 'timed', 'with_animation'])
+_PLANNING = frozenset(['GAP_S', '_OVERLAP', '_animate', '_warn_overlaps', 'begin', 'checked_curves', 'checked_request', 'curves_for', 'frames_for', 'limits', 'overlap_warning', 'plan', 'plan_from', 'plan_lines', 'stage_lines', 'timed', 'with_animation'])
 
 
 def __getattr__(name):

@@ -76,6 +76,30 @@ def write_planned(scene, planned, run, counts: dict, pool=None) -> list[dict]:
     return out
 
 
+WRITE_EVERY = 512   # lines of a staged run written at a time (blender/staging.py: the workers make the next ones)
+
+
+def write_staged(scene, stage, run, pool=None, every: int = WRITE_EVERY) -> tuple[list, list]:
+    """The lines placed on ``stage`` (staging.Stager) written as one run, as transaction.write_lines: every
+    line, or on any failure (Ctrl-C included) none and the scene as before (the exception is raised again).
+    They are written ``every`` at a time as they are made. Returns (planned, results)."""
+    counts: dict[str, int] = {}
+    for o in stage.out:
+        counts[o[0].name] = counts.get(o[0].name, 0) + 1
+    planned, out = [], []
+    try:
+        run.begin([(o[0], req.line_id) for o, req in zip(stage.out, stage.reqs)])
+        while len(planned) < len(stage.out):
+            chunk = stage.done(len(planned) + every)
+            planned += chunk
+            out += write_planned(scene, chunk, run, counts, pool=pool)   # run.failed_line: the line being written
+    except BaseException:
+        run.rollback()
+        raise
+    run.commit()
+    return planned, out
+
+
 def run_line(run, p) -> None:
     if run is not None:
         run.failed_line = p.request.line_id
@@ -110,6 +134,10 @@ def _lives(planned, at, pool=None) -> dict:
     the channels the face can show (no head control: no head channels; no blink/brow keys: none of those)."""
     from ..core import life as core_life
     out, jobs = {}, []
+    made = [i for i in at if planned[i][2].life is not None]   # made with the keys (blender/jobs.py)
+    out.update((i, planned[i][2].life) for i in made)
+    if made:
+        at = [i for i in at if planned[i][2].life is None]
     for j in range(0, len(at), LIFE_EVERY):
         chunk = at[j:j + LIFE_EVERY]
         by_obj = {}
@@ -117,11 +145,7 @@ def _lives(planned, at, pool=None) -> dict:
             by_obj.setdefault(planned[i][0].name, []).append(i)
         for idx in by_obj.values():
             obj = planned[idx[0]][0]
-            key = obj.data.shape_keys
-            shapes = {src for src, _, _ in life_mod.shape_rows(key.key_blocks.keys())} if key else set()
-            head = life_mod.head_control(obj) is not None
-            channels = [c for c in core_life.LIFE_CHANNELS if (c in core_life.HEAD_CHANNELS and head)
-                        or (c not in core_life.HEAD_CHANNELS and c in shapes)]
+            channels = life_channels(obj)
             ps = [planned[i][2] for i in idx]
             args = ([p.analysis for p in ps],)
             kw = dict(fps=ps[0].fps, start_frames=[p.request.start_frame for p in ps],
@@ -133,3 +157,13 @@ def _lives(planned, at, pool=None) -> dict:
     for idx, job in jobs:
         out.update(zip(idx, pool.result(job)))
     return out
+
+
+def life_channels(obj) -> list[str]:
+    """The life channels ``obj`` can show: head ones with a head control, blink/brow ones it has keys for."""
+    from ..core import life as core_life
+    key = obj.data.shape_keys
+    shapes = {src for src, _, _ in life_mod.shape_rows(key.key_blocks.keys())} if key else set()
+    head = life_mod.head_control(obj) is not None
+    return [c for c in core_life.LIFE_CHANNELS if (c in core_life.HEAD_CHANNELS and head)
+            or (c not in core_life.HEAD_CHANNELS and c in shapes)]

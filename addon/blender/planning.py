@@ -66,11 +66,7 @@ def timed(req: LineRequest, fps: float, analysed=None) -> Plan:
     ``analysed``: a function giving the text's analysis made already (in a worker process, blender/staging.py),
     called where the analysis would be made here (a bad line fails at the same point)."""
     from ..core import analyze, audio
-    text = (req.text or "").strip()
-    if not text:
-        raise LafalInputError("The dialogue text is empty; type the line to lip-sync.")
-    check_line_id(req.line_id)
-    check_start(req.line_id, req.start_frame)
+    text = checked_request(req)
     info, warnings = [], []
     sound_path = ""
     lexicon = None
@@ -100,6 +96,16 @@ def timed(req: LineRequest, fps: float, analysed=None) -> Plan:
         info.append("No recording and no guide voice: keys only, no sound strip.")
     warnings += list(analysis.get("warnings") or [])
     return Plan(req, analysis, None, fps, sound_path, info, list(dict.fromkeys(warnings)))
+
+
+def checked_request(req: LineRequest) -> str:
+    """The line's text, after the checks made before its timings (empty text, line id, start frame)."""
+    text = (req.text or "").strip()
+    if not text:
+        raise LafalInputError("The dialogue text is empty; type the line to lip-sync.")
+    check_line_id(req.line_id)
+    check_start(req.line_id, req.start_frame)
+    return text
 
 
 def limits(obj) -> dict:
@@ -138,47 +144,64 @@ def plan_lines(reqs, fps: float, obj, rows, first_start: int, progress=None, sta
     """Plan several lines (no scene change). A request whose ``start_frame`` is None follows the previous line
     after GAP_S seconds; ``progress(i)`` is called after each line. ``staged``: in two phases
     (blender/staging.py), the same plans as one line at a time (``staged=False``)."""
-    from . import staging
+    if staged:
+        return [(p, c) for _, _, p, c in stage_lines(reqs, fps, obj, rows, first_start, progress, pool, slim,
+                                                     report).done()]
     frames = frames_for(rows)
-    stage = staging.Stager(fps, pool, slim, report) if staged else None
-    if stage is not None:
-        stage.analyse_ahead(reqs)
     plans, next_start, spans = [], first_start, []
     for i, req in enumerate(reqs):
         if req.start_frame is None:
             req.start_frame = next_start
-        if stage is not None:
-            end = stage.add(req, obj, rows)
-            p = stage.out[-1][2]
-        else:
-            p = plan(req, fps, frames)
-            timings_store.carry_edits(obj, p)   # the animator's stored edits onto the new timings (issue 12)
-            curves = curves_for(obj, p, rows)
-            end = max(float(f.max()) for f, _ in curves.values())
-            plans.append((p, curves))
-        dur_end = req.start_frame + p.analysis.get("duration", 0) * fps
-        spans.append((req.start_frame, dur_end, i))
-        next_start = int(math.ceil(max(end, dur_end) + GAP_S * fps))
+        p = plan(req, fps, frames)
+        timings_store.carry_edits(obj, p)   # the animator's stored edits onto the new timings (issue 12)
+        curves = curves_for(obj, p, rows)
+        end = max(float(f.max()) for f, _ in curves.values())
+        next_start = _placed(spans, i, req, end, p.analysis.get("duration", 0), fps)
+        plans.append((p, curves))
         if progress is not None:
             progress(i + 1)
-    if stage is not None:
-        plans = [(p, c) for _, _, p, c in stage.done()]
-    _warn_overlaps(plans, spans)
+    _warn_overlaps(spans, [p.request for p, _ in plans], lambda i, text: plans[i][0].warnings.append(text))
     return plans
 
 
-def _warn_overlaps(plans, spans) -> None:
-    """An explicit start inside another line: both tracks play there. Sorted by start, each line is checked
-    against the earlier-starting line that reaches furthest (n log n, not all pairs: 10,000 shots)."""
+def stage_lines(reqs, fps: float, obj, rows, first_start: int, progress=None, pool=None, slim: bool = False,
+                report: bool = False):
+    """plan_lines (staged) up to placing the lines: the staging.Stager, whose ``done()`` gives the plans in
+    order (``done(n)``: the first n; with a pool the rest are still being made in the workers meanwhile)."""
+    from . import staging
+    stage = staging.Stager(fps, pool, slim, report)
+    stage.analyse_ahead(reqs)
+    next_start, spans = first_start, []
+    for i, req in enumerate(reqs):
+        if req.start_frame is None:
+            req.start_frame = next_start
+        end, duration = stage.add(req, obj, rows)
+        next_start = _placed(spans, i, req, end, duration, fps)
+        if progress is not None:
+            progress(i + 1)
+    _warn_overlaps(spans, reqs, stage.warn)
+    return stage
+
+
+def _placed(spans, i, req, end, duration, fps) -> int:
+    """Record line i's span; the start frame of a line that follows it."""
+    dur_end = req.start_frame + duration * fps
+    spans.append((req.start_frame, dur_end, i))
+    return int(math.ceil(max(end, dur_end) + GAP_S * fps))
+
+
+def _warn_overlaps(spans, reqs, warn) -> None:
+    """An explicit start inside another line: both tracks play there (``warn(i, sentence)`` for line i). Sorted
+    by start, each line is checked against the earlier-starting line that reaches furthest (n log n, not all
+    pairs: 10,000 shots)."""
     reach = None   # (end, index) of the furthest-reaching line so far
     for a, b, i in sorted(spans):
         if reach is not None and a < reach[0]:
             j = reach[1]
             later, other = (i, j) if i > j else (j, i)
             oa, ob, _ = spans[other]
-            p = plans[later][0]
-            p.warnings.append(overlap_warning(p.request, plans[other][0].request.line_id, oa, ob,
-                                              p.request.blend))
+            req = reqs[later]
+            warn(later, overlap_warning(req, reqs[other].line_id, oa, ob, req.blend))
         if reach is None or b > reach[0]:
             reach = (b, i)
 

@@ -14,6 +14,7 @@ import json
 
 import bpy
 
+from ..core.analysis_json import analysis_json as _analysis_json, encode as _encode
 from ..core.errors import LafalInputError
 from ..core.exchange import edits as edits_mod
 from . import markers, scene as scene_mod
@@ -106,17 +107,6 @@ def parse(body: str, name: str = "the line's text") -> dict:
     return rec
 
 
-_COMPACT = {"ensure_ascii": False, "separators": (",", ":")}
-# one encoder for every call: json.dumps with options builds a new JSONEncoder each time (30 calls a line)
-_encode = json.JSONEncoder(**_COMPACT).encode
-
-
-def _analysis_json(a: dict) -> str:
-    head = _encode({k: v for k, v in a.items() if k != "words"})
-    words = ",\n ".join(map(_encode, a["words"]))
-    return head[:-1] + ("," if len(head) > 2 else "") + '"words":[\n ' + words + "\n]}"
-
-
 def dumps(rec: dict) -> str:
     """The record as JSON with one key, and one word, per line: quick to write (Blender's Text is slow with very
     long lines, Python's json slow with indent) and still readable in the Text Editor."""
@@ -125,7 +115,10 @@ def dumps(rec: dict) -> str:
         if k in ("base", "analysis") and isinstance(v, dict) and isinstance(v.get("words"), list):
             if k == "analysis" and v is rec.get("base"):
                 continue                      # no edits: the result is the base itself
-            parts.append(json.dumps(k) + ":" + _analysis_json(v))
+            made = rec.get("base_json") if k == "base" else None   # made with the line in a worker (jobs.py)
+            parts.append(json.dumps(k) + ":" + (made or _analysis_json(v)))
+        elif k == "base_json":
+            continue
         else:
             parts.append(json.dumps(k) + ":" + _encode(v))
     return "{\n" + ",\n".join(parts) + "\n}\n"
@@ -192,6 +185,8 @@ def remember(obj, p) -> None:
     rec = {"format": edits_mod.FORMAT, "version": 1, "character": character, "line_id": str(p.request.line_id),
            "base": base, "edits": list(getattr(p, "edits", None) or []),
            "analysis": p.analysis if getattr(p, "edits", None) else base}   # serialised, never copied
+    if getattr(p, "analysis_json", "") and base is p.analysis:
+        rec["base_json"] = p.analysis_json
     rec.update({"text": p.request.text or base.get("text", ""), "start_frame": p.request.start_frame,
                 "fps": p.fps, "sound": p.sound_path or "", "object": obj.name,
                 "made_from": getattr(p, "made_from", "") or ("recording" if p.request.audio else

@@ -84,16 +84,22 @@ def wanted(default: int | None = None) -> int:
 
 
 class Pool:
-    """n worker processes; ``submit`` queues a job, ``result`` waits for it (jobs run in any order)."""
+    """n worker processes; ``submit`` queues a job, ``result`` waits for it (jobs run in any order).
+
+    Each worker has its own queue: ``submit(..., after=job)`` sends a job to the worker that ran (or will run)
+    ``job``, which may have kept state for it (blender/jobs.py keeps a chunk's analyses between its two jobs);
+    other jobs go to the worker with the fewest queued. ``urgent`` jobs are taken before the others queued."""
 
     def __init__(self, procs):
         self.procs = procs
-        self.jobs: queue.Queue = queue.Queue()
+        self.queues = [queue.PriorityQueue() for _ in procs]
+        self.queued = [0] * len(procs)
+        self.worker_of: dict[int, int] = {}
         self.done: dict[int, tuple] = {}
         self.cond = threading.Condition()
         self.next_id = 0
         self.broken: str | None = None
-        self.threads = [threading.Thread(target=self._drive, args=(p,), daemon=True) for p in procs]
+        self.threads = [threading.Thread(target=self._drive, args=(p, k), daemon=True) for k, p in enumerate(procs)]
         for t in self.threads:
             t.start()
 
@@ -121,9 +127,9 @@ class Pool:
             return None
         return cls(procs)
 
-    def _drive(self, proc) -> None:
+    def _drive(self, proc, k: int) -> None:
         while True:
-            item = self.jobs.get()
+            _, _, item = self.queues[k].get()
             if item is None:
                 return
             job_id = item[0]
@@ -134,15 +140,25 @@ class Pool:
                 got = (job_id, False, f"the worker stopped ({exc})")
             with self.cond:
                 self.done[job_id] = got[1:]
+                self.queued[k] -= 1
                 self.cond.notify_all()
 
-    def submit(self, target: str, *args, **kwargs) -> int:
+    def submit(self, target: str, *args, after: int | None = None, urgent: bool = False, **kwargs) -> int:
         """Queue ``target`` ("module:function" under the package, e.g. "core.coart:finish_many")."""
         with self.cond:
             job_id = self.next_id
             self.next_id += 1
-        self.jobs.put((job_id, target, args, kwargs))
+            k = self.worker_of[after] if after is not None else min(range(len(self.queued)),
+                                                                    key=self.queued.__getitem__)
+            self.worker_of[job_id] = k
+            self.queued[k] += 1
+        self.queues[k].put((0 if urgent else 1, job_id, (job_id, target, args, kwargs)))
         return job_id
+
+    def ready(self, job_id: int) -> bool:
+        """Whether ``result(job_id)`` would answer at once."""
+        with self.cond:
+            return job_id in self.done
 
     def result(self, job_id: int):
         with self.cond:
@@ -154,8 +170,8 @@ class Pool:
         return value
 
     def close(self) -> None:
-        for _ in self.threads:
-            self.jobs.put(None)
+        for q in self.queues:
+            q.put((-1, -1, None))
         for t in self.threads:
             t.join(timeout=5)
         for p in self.procs:

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import time
 
-from ..blender import cast, line, packing, transaction
+from ..blender import cast, line, packing, staging, transaction
 from ..core.errors import LafalError
 from ..core import workers
 from ..core.gcpause import no_gc
@@ -19,6 +19,7 @@ BATCH = 8   # lines per step: a step stays short enough for Esc to answer prompt
 WORKERS_FROM = 256   # a step of this many lines makes its keys and life in worker processes (core/workers.py)
 STEP_S = 0.5         # a long script's timer steps grow to about this long (Esc still answers within ~STEP_S):
 STEP_MAX = 1024      # 8-line steps made 10,000 lines 1,250 steps, each planning and packing 8 lines alone
+SUB = 512            # with workers a step goes this many lines at a time: each made there while the last is written
 GROW_FROM = 256      # scripts of more lines than this get growing steps
 
 
@@ -43,6 +44,15 @@ class GenerateJob:
         self.counts: dict[str, int] = {}   # object name → lines the run writes on it (runs of many are packed)
         for _, obj, _ in items:
             self.counts[obj.name] = self.counts.get(obj.name, 0) + 1
+        self.tried_pool = False
+        self.ahead = None                  # staging.Ahead: the run's plain lines analysed in the workers
+        self.next = None                   # (position, lines, Stager) of the next step, placed during this one
+        seen, self.again = set(), set()    # positions of lines whose (face, id) came earlier in the run
+        for i, (req, obj, _) in enumerate(items):
+            k = (obj.name, str(req.line_id))
+            if k in seen:
+                self.again.add(i)
+            seen.add(k)
 
     @property
     def total(self) -> int:
@@ -68,37 +78,67 @@ class GenerateJob:
                 self.step_size = max(BATCH, min(STEP_MAX, int(n * STEP_S / took)))
             return over
         with no_gc():
-            if self.pool is None and len(self.items[self.pos:self.pos + n]) >= WORKERS_FROM:
+            if not self.tried_pool and len(self.items[self.pos:self.pos + n]) >= WORKERS_FROM:
+                self.tried_pool = True
                 self.pool = workers.Pool.start()   # None: one core, LAFAL_WORKERS=0, or no interpreter to start
+                if self.pool is not None:   # every plain line of the rest of the run analysed ahead
+                    self.ahead = staging.Ahead(self.pool, self.fps)
+                    self.ahead.submit([req for req, _, _ in self.items[self.pos:]])
             try:
-                over = self._step(n)
+                end, over = self.pos + n, False
+                while not over and self.pos < end:   # with workers: SUB lines at a time, each placed during the
+                    k = min(end - self.pos, SUB) if self.pool is not None else end - self.pos   # last one's write
+                    over = self._step(k, min(end - self.pos - k, SUB) or self.step_size)
             except BaseException:
                 self._close_pool()
                 raise
-            if over or n < WORKERS_FROM:
+            if over:
                 self._close_pool()
             return over
 
     def _close_pool(self) -> None:
+        self.next = None
         if self.pool is not None:
             self.pool.close()
             self.pool = None
 
-    def _step(self, n: int) -> bool:
-        batch = self.items[self.pos:self.pos + n]
+    def _place_next(self, at: int, first_start: int, n: int) -> None:
+        """With workers: the lines of the next step placed now, so the workers make them while this step's
+        lines are written. Only plain-text lines seen first in the run (placing reads a line's stored edits,
+        which the write of an earlier line of the same id would change; a guide voice is not spoken ahead)."""
+        batch = self.items[at:at + n]
+        if self.pool is None or not batch or any(
+                req.audio or req.guide_voice for req, _, _ in batch) or self.again.intersection(
+                range(at, at + len(batch))):
+            return
+        stage = cast.place_cast(batch, self.fps, first_start, pool=self.pool, slim=True, ahead=self.ahead)
+        self.next = (at, len(batch), stage)
+
+    def _step(self, n: int, after: int) -> bool:
+        """The next ``n`` lines; with workers, the ``after`` lines that follow are placed before they are written."""
         try:
-            # slim: the operator writes from the curves; the per-channel keys of 10,000 lines need not wait for it
-            planned = cast.plan_cast(batch, self.fps, self.next_start, pool=self.pool, slim=True)
+            if self.next is not None and self.next[0] == self.pos:   # placed during the last step
+                _, n, stage = self.next
+                self.next = None
+                planned = stage.done()
+            else:   # slim: the operator writes from the curves; 10,000 lines' per-channel keys need not wait
+                planned = cast.plan_cast(self.items[self.pos:self.pos + n], self.fps, self.next_start,
+                                         pool=self.pool, slim=True, ahead=self.ahead)
+            batch = self.items[self.pos:self.pos + n]
             if not self._begun:   # after the first plans (bad input fails there), before the first write
                 self._begun = True
                 self.run.begin([(obj, req.line_id) for req, obj, _ in self.items])
+            next_start = self.next_start
+            for _, _, p, curves in planned:
+                next_start = int(cast.line_end(p, curves, self.fps) + line.GAP_S * self.fps + 0.999999)
+            self._place_next(self.pos + len(batch), next_start, after)
             self.current = planned[0][2].request.line_id if planned else None
             results = packing.write_planned(self.scene, planned, self.run, self.counts, pool=self.pool)
             self.current = None
             for (obj, rows, p, curves), res in zip(planned, results):
                 self.results.append(res)
                 self.written.append((obj, p.request.line_id))
-                self.next_start = int(cast.line_end(p, curves, self.fps) + line.GAP_S * self.fps + 0.999999)
+            self.next_start = next_start
         except LafalError as exc:
             self.error = str(exc)
         except Exception as exc:   # a refused write, a full disk, a removed datablock: one sentence
@@ -129,6 +169,7 @@ class GenerateJob:
     def cancel(self, keep: bool) -> None:
         """Stop: ``keep`` keeps the lines written so far (the others stay as they were), else the scene goes
         back to how it was before the run."""
+        self._close_pool()
         try:
             if keep:
                 self.run.commit(done=self.written)

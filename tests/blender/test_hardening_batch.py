@@ -116,7 +116,7 @@ def test_a_run_without_out_leaves_no_temp_folder(face_blend, monkeypatch, tmp_pa
 def test_ctrl_c_exits_130_without_a_traceback(face_blend, monkeypatch, capsys):
     def interrupted(*a, **k):
         raise KeyboardInterrupt
-    monkeypatch.setattr(batch.line, "plan_lines", interrupted)
+    monkeypatch.setattr(batch.line, "stage_lines", interrupted)
     assert batch.main(["--text", "ayah", "--blend", str(face_blend)]) == 130
     err = capsys.readouterr().err
     assert "Traceback" not in err and len(err.strip().splitlines()) <= 1

@@ -197,7 +197,7 @@ def test_overlapping_shots_are_found_by_one_sorted_sweep():
     reqs = [line.LineRequest(f"s{i}", "a", start_frame=s) for i, s in enumerate([100, 1, 50, 300])]
     plans = [(line.Plan(r, {}, {}, 24.0), {}) for r in reqs]
     spans = [(r.start_frame, r.start_frame + 60.0, i) for i, r in enumerate(reqs)]
-    line._warn_overlaps(plans, spans)
+    line._warn_overlaps(spans, [p.request for p, _ in plans], lambda i, t: plans[i][0].warnings.append(t))
     warned = {p.request.line_id: p.warnings for p, _ in plans}
     # 50 lies inside 1..61 and 100 inside 50..110: the later line of each pair (in script order) is told
     assert len(warned["s2"]) == 2 and "line s1 " in warned["s2"][0] and "line s0 " in warned["s2"][1]

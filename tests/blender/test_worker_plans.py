@@ -1,0 +1,113 @@
+"""Lines planned whole in worker processes (blender/jobs.py, staging.Ahead) are the plans of planning each line
+here, one after the other: start frames, animation, curves, warnings, report, life and stored-timings JSON; the
+batch with workers prints and writes what it does without them."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+bpy = pytest.importorskip("bpy")
+
+from addon.blender import line, mapping, packing, staging, timings_store  # noqa: E402
+from addon.core import workers  # noqa: E402
+from addon.core.exchange.problems import report_lines  # noqa: E402
+from conftest import channel_names, make_test_face  # noqa: E402
+
+TEXTS = ["mama memukul bebek di kebun", "apa kabar?", "saya makan nasi", "ibu pergi ke pasar pagi-pagi",
+         "buku baru itu mahal", "kami minum kopi", "tolong buka pintunya", "selamat pagi, Pak!", "ya", "tidak"]
+LIFE = ["AU45_Blink", "AU1_InnerBrowRaiser", "AU2_OuterBrowRaiser", "AU4_BrowLowerer"]
+
+
+@pytest.fixture(scope="module")
+def pool():
+    p = workers.Pool.start(2)
+    if p is None:
+        pytest.skip("no worker process could be started here")
+    with p:
+        yield p
+
+
+def _face():
+    bpy.ops.wm.read_homefile(use_empty=True)
+    obj = make_test_face("WorkFace", keys=channel_names() + LIFE)
+    return obj, line.mapped_rows(obj, mapping.automap(obj.data.shape_keys.key_blocks.keys(), mapping.AUTO))
+
+
+def _reqs():
+    reqs = [line.LineRequest(f"w{i}", t, start_frame=None, strength=i % 3 != 0,
+                             controls={"intensity": 0.8} if i % 4 == 1 else {}) for i, t in enumerate(TEXTS * 3)]
+    reqs[5].start_frame = 40   # starts inside an earlier line: a warning
+    return reqs
+
+
+def test_lines_made_in_workers_are_the_lines_made_here(pool, monkeypatch):
+    monkeypatch.setattr(staging, "ANALYSE_EVERY", 7)   # chunks that do not divide the script
+    obj, rows = _face()
+    here = line.plan_lines(_reqs(), 24.0, obj, rows, 1, staged=False)
+    obj, rows = _face()
+    there = line.plan_lines(_reqs(), 24.0, obj, rows, 1, pool=pool, report=True)
+    assert len(here) == len(there) == 30
+    lives = packing._lives([(obj, rows, p, c) for p, c in here], list(range(30)))
+    for k, ((a, ca), (b, cb)) in enumerate(zip(here, there)):
+        assert a.request.start_frame == b.request.start_frame
+        assert json.dumps(a.animation, sort_keys=True) == json.dumps(b.animation, sort_keys=True)
+        assert a.analysis == b.analysis and a.warnings == b.warnings and a.info == b.info
+        assert sorted(ca) == sorted(cb)
+        for name in ca:
+            assert np.array_equal(ca[name][0], cb[name][0]) and np.array_equal(ca[name][1], cb[name][1])
+        assert b.report == report_lines(a.analysis, a.animation)
+        assert json.dumps(b.life, sort_keys=True) == json.dumps(lives[k], sort_keys=True)
+        assert b.analysis_json == timings_store.dumps({"base": a.analysis})[len('{\n"base":'):-3]
+    assert any("overlaps line" in w for w in there[5][0].warnings)
+
+
+def test_plans_given_in_parts_are_the_plans_given_at_once(pool):
+    obj, rows = _face()
+    whole = line.stage_lines(_reqs(), 24.0, obj, rows, 1, pool=pool).done()
+    obj, rows = _face()
+    stage = line.stage_lines(_reqs(), 24.0, obj, rows, 1, pool=pool)
+    parts = stage.done(4) + stage.done(17) + stage.done(17) + stage.done()
+    assert [p.request.line_id for _, _, p, _ in parts] == [p.request.line_id for _, _, p, _ in whole]
+    for (_, _, a, _), (_, _, b, _) in zip(whole, parts):
+        assert json.dumps(a.animation, sort_keys=True) == json.dumps(b.animation, sort_keys=True)
+
+
+def test_a_bad_line_fails_where_it_would_fail_here(pool):
+    obj, rows = _face()
+    reqs = _reqs()[:8] + [line.LineRequest("bad", "?!", start_frame=None)] + _reqs()[:3]
+    with pytest.raises(Exception) as here:
+        line.plan_lines([line.LineRequest(r.line_id, r.text, start_frame=None) for r in reqs], 24.0, obj, rows, 1,
+                        staged=False)
+    with pytest.raises(Exception) as there:
+        line.stage_lines(reqs, 24.0, obj, rows, 1, pool=pool)
+    assert type(here.value) is type(there.value) and str(here.value) == str(there.value)
+
+
+def test_the_batch_with_workers_prints_and_writes_what_it_does_without(tmp_path, monkeypatch, capsys):
+    from addon import batch
+    shots = tmp_path / "shots.tsv"
+    shots.write_text("id\ttext\n" + "".join(f"s{i}\t{t}\n" for i, t in enumerate(TEXTS * 2)), encoding="utf-8")
+    monkeypatch.setattr(batch, "WORKERS_FROM", 2)
+    monkeypatch.setattr(packing, "WRITE_EVERY", 6)
+    started, real = [], workers.Pool.start
+    monkeypatch.setattr(workers.Pool, "start", classmethod(lambda cls, n=None: started.append(real(n)) or started[-1]))
+    said, values = [], []
+    for n in ("0", "2"):
+        monkeypatch.setenv("LAFAL_WORKERS", n)
+        out = tmp_path / n / "out.blend"
+        assert batch.main(["--shots", str(shots), "--out", str(out)]) == 0
+        said.append(capsys.readouterr().out.replace(str(out), "OUT"))
+        bpy.ops.wm.open_mainfile(filepath=str(out))
+        obj = bpy.data.objects["LafalFace"]
+        frames = range(bpy.context.scene.frame_start, bpy.context.scene.frame_end + 1)
+        kbs = obj.data.shape_keys.key_blocks
+        got = []
+        for f in frames:
+            bpy.context.scene.frame_set(f)
+            got.append([kb.value for kb in kbs])
+        values.append(np.array(got))
+    assert started[0] is None and started[1] is not None   # the second run had workers
+    assert said[0] == said[1] and "report s19" in said[0]
+    assert values[0].shape == values[1].shape and np.abs(values[0] - values[1]).max() == 0.0
