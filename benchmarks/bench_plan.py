@@ -17,8 +17,12 @@ First of all (issue 9.11, session 4): the add-on's per-line planning, analyze + 
 2,000 distinct lines as benchmarks/bench_lines.py makes them: the code of BASE_LINES line by line, now line by
 line, and now in batches (coart.strength.animate_many_with), CPU ms per line, the same JSON checked for each line.
 
+Session 5 (``--parts N``): each item of a line's core work as the add-on runs it (analyze, begin_with / begin,
+finish_many in chunks of 128, life_many in calls of 256) on N distinct lines, BASE_PARTS against now, CPU ms per
+line, every dict checked to be the same.
+
 Run: python benchmarks/bench_plan.py [--base REV] [--lines 1000] [--no-base] [--second-only] [--distinct 2000]
-     [--distinct-only]
+     [--distinct-only] [--parts 2000]
 """
 from __future__ import annotations
 
@@ -265,6 +269,78 @@ def lines_round(n: int, tmp: str, chunk: int = 100) -> int:
     return 0
 
 
+# --- issue 9.11, session 5: the core's per-line work as the add-on plans lines, item by item, base vs now ---
+
+BASE_PARTS = "da92567"   # the commit before session 5's per-line work in the core
+
+
+def parts_round(n: int, tmp: str, chunk: int = 128, life_every: int = 256, rounds: int = 2) -> int:
+    """CPU ms per line of each item of the add-on's planning of ``n`` distinct lines, BASE_PARTS and now taking
+    turns in one process (best of ``rounds``): analyze; strength.begin_with (the operator) and coart.begin (the
+    batch), each line starting after the previous one's last key; coart.finish_many of ``chunk`` lines at a time
+    (blender/mapping.finish_mapped's chunks); life.life_many of ``life_every`` lines (blender/packing.LIFE_EVERY).
+    Every dict is checked to be the same as the base's (json.dumps: same keys, order and float reprs)."""
+    from addon.core import life as cur_life
+    from addon.core.coart import strength as cur_strength
+    from addon.core.gcpause import no_gc
+    load_base(BASE_PARTS, tmp, "lafal_base_parts")
+    mods = {"base": tuple(importlib.import_module(f"lafal_base_parts.{m}")
+                          for m in ("analyze", "coart", "coart.strength", "life")),
+            "now": (cur_analyze, cur_coart, cur_strength, cur_life)}
+    lines = distinct_lines(n)
+    cpu: dict = {}
+    docs: dict = {}
+
+    def timed(key, fn):
+        with no_gc():   # as the core's own calls: the turns differ in the garbage they leave, not in the work
+            c0 = time.process_time()
+            out = fn()
+            t = time.process_time() - c0
+        cpu[key] = min(cpu.get(key, float("inf")), t)
+        return out
+
+    for r in range(rounds):
+        for who in ("base", "now") if r % 2 == 0 else ("now", "base"):
+            an, co, st, li = mods[who]
+            a = timed((who, "analyze"), lambda: [an.analyze(t) for t in lines])
+            for path, beg in (("begin_with (strength)", lambda x, s: st.begin_with(x, fps=24, start_frame=s,
+                                                                                   frames="none")),
+                              ("coart.begin (no strength)", lambda x, s: co.begin(x, 24, s, "none"))):
+                def begin_all():
+                    out, s = [], 1
+                    for x in a:
+                        out.append(beg(x, s))
+                        s = int(out[-1].last_frame) + 12
+                    return out
+                pend = timed((who, path), begin_all)
+                done = timed((who, f"finish_many x{chunk} after {path.split()[0]}"),
+                             lambda: [d for k in range(0, n, chunk) for d in co.finish_many(pend[k:k + chunk])])
+                docs[(who, path)] = [json.dumps(d) for d in done]
+            starts = [1 + 100 * i for i in range(n)]
+            lv = timed((who, f"life_many x{life_every}"),
+                       lambda: [d for k in range(0, n, life_every) for d in li.life_many(
+                           a[k:k + life_every], fps=24.0, start_frames=starts[k:k + life_every], seeds=0)])
+            docs[(who, "life")] = [json.dumps(d) for d in lv]
+            docs[(who, "analyze")] = [json.dumps(x) for x in a]
+    bad = [k for (who, k) in docs if who == "now" and docs[("now", k)] != docs[("base", k)]]
+    if bad:
+        print(f"OUTPUT DIFFERS from {BASE_PARTS}: {', '.join(bad)}")
+        return 1
+    print(f"{n} distinct lines (script_lines.distinct_lines), fps 24, frames='none': every dict identical to "
+          f"{BASE_PARTS} (analysis, both paths' animations, life)")
+    print(f"CPU ms per line, best of {rounds} rounds, base {BASE_PARTS} and now taking turns in this process:")
+    tb = tn = 0.0
+    for key in [k for w, k in cpu if w == "now"]:
+        b, o = cpu[("base", key)] / n * 1e3, cpu[("now", key)] / n * 1e3
+        print(f"  {key:44s} base {b:6.3f}   now {o:6.3f}   x{b / o:.2f}")
+    for path in ("begin_with (strength)", "coart.begin (no strength)"):
+        keys_ = ["analyze", path, f"finish_many x{chunk} after {path.split()[0]}", f"life_many x{life_every}"]
+        tb = sum(cpu[("base", k)] for k in keys_) / n * 1e3
+        tn = sum(cpu[("now", k)] for k in keys_) / n * 1e3
+        print(f"  all of a line, {path:29s} base {tb:6.3f}   now {tn:6.3f}   x{tb / tn:.2f}")
+    return 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--base", default=BASE, help="git revision of the baseline (default: %(default)s)")
@@ -273,7 +349,14 @@ def main(argv=None) -> int:
     ap.add_argument("--second-only", action="store_true", help="only the second round's comparisons")
     ap.add_argument("--distinct", type=int, default=2000, help="distinct lines of the issue 9.11 round (0: skip)")
     ap.add_argument("--distinct-only", action="store_true", help="only the issue 9.11 round (distinct lines)")
+    ap.add_argument("--parts", type=int, default=0, metavar="N",
+                    help=f"only the per-item round against {BASE_PARTS} on N distinct lines (session 5)")
     args = ap.parse_args(argv)
+    if args.parts:
+        with tempfile.TemporaryDirectory() as tmp:
+            status = parts_round(args.parts, tmp)
+            sys.path.remove(tmp)
+        return status
     cur = (cur_analyze, cur_coart)
     if args.second_only:
         return second_round(short_lines(args.lines))

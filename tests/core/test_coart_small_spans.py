@@ -59,3 +59,19 @@ def test_real_lines_give_the_same_spans_and_constraints(text, monkeypatch):
     small = _all(sounds, hold.frames_for(c.effective_min_hold, 24))
     monkeypatch.setattr(contacts, "SMALL", -1)
     _same(small, _all(sounds, hold.frames_for(c.effective_min_hold, 24)))
+
+
+@pytest.mark.parametrize("fps,controls", [(24.0, {}), (60.0, {"min_hold": 0.15}), (30.0, {"min_hold": 0.0})])
+def test_constraints_on_python_numbers_equal_those_on_arrays(fps, controls, monkeypatch):
+    from addon.core.coart import animation, dominance
+    c = make_controls(**controls)
+    scaled = animation._target_of(c)
+    for text in ["mama memukul bebek di kebun", "bibi, papa! ambil mbak", "fifa vivi afwan", "halo", "au"]:
+        timed, plan, ctx = animation._front(analyze.analyze(text), fps, 3, c)
+        runs = []
+        for small in (64, -1):
+            monkeypatch.setattr(contacts, "SMALL", small)
+            v, w = dominance.blend(plan.segments, ctx=ctx, controls=c, target_of=scaled)
+            r = constraints.apply(v, w, ctx=ctx, timed=timed, plan=plan, controls=c, target_of=scaled)
+            runs.append((v.tobytes(), w.tobytes(), r.mandatory.tobytes(), r.closure_frames))
+        assert runs[0] == runs[1]

@@ -23,6 +23,7 @@ from .. import tables
 from ..errors import LafalDataError
 from ..phonemes import Viseme
 from . import contacts, hold, openings, targets
+from .fastnp import clip as _clip   # np.clip's ufunc, without its wrapper
 from .frames import FrameContext
 from .tuning import FRAME_EPS, RELAX
 
@@ -93,8 +94,8 @@ def pause_gain(t: np.ndarray, pauses, lead: float) -> np.ndarray:
             continue
         m = slice(int(np.searchsorted(t, a, side="right")), int(np.searchsorted(t, b, side="left")))
         tt = t[m]
-        up = np.clip((tt - a) / r, 0, 1)      # 0 → 1 entering the pause
-        down = np.clip((b - tt) / r, 0, 1)    # 1 → 0 leaving it
+        up = _clip((tt - a) / r, 0, 1)      # 0 → 1 entering the pause
+        down = _clip((b - tt) / r, 0, 1)    # 1 → 0 leaving it
         w = np.minimum(up, down)
         g[m] = np.minimum(g[m], 0.5 + 0.5 * np.cos(np.pi * w))
     return g
@@ -150,6 +151,8 @@ def pull(values: np.ndarray, p: Pull, amount=None) -> None:
 def contact_pulls(closures: contacts.ContactFrames, timed, *, ctx: FrameContext, target_of):
     """The Pull of every constrained class on the closure/contact frames inside the clip, and the frames per
     phoneme index (absolute) for the report and the tests."""
+    if len(closures.ids) <= contacts.SMALL:
+        return _contact_pulls_small(closures, timed, ctx, target_of)
     first, last = ctx.rows(closures.first, closures.last)
     inside = first <= last
     ids, first, last = closures.ids[inside], first[inside], last[inside]
@@ -164,6 +167,27 @@ def contact_pulls(closures: contacts.ContactFrames, timed, *, ctx: FrameContext,
         pulls.append(Pull(k, rows, goal[owner], constraint.rules))
     f0 = ctx.first_frame
     frames = {i: list(range(a + f0, b + f0 + 1)) for i, a, b in zip(ids.tolist(), first.tolist(), last.tolist())}
+    return pulls, frames
+
+
+def _contact_pulls_small(closures: contacts.ContactFrames, timed, ctx: FrameContext, target_of):
+    """contact_pulls on Python ints (the same Pulls and frames)."""
+    f0, top = ctx.first_frame, ctx.count - 1
+    spans = []                                   # (phoneme index, first row, last row) inside the clip
+    for i, a, b in zip(closures.ids.tolist(), closures.first.tolist(), closures.last.tolist()):
+        a, b = max(a, f0) - f0, min(b - f0, top)
+        if a <= b:
+            spans.append((i, a, b))
+    pulls = []
+    for k, constraint in rules().items():
+        rows, goal = [], []
+        for i, a, b in spans:
+            if timed[i].viseme == k:
+                rows.extend(range(a, b + 1))
+                goal.extend([target_of(timed[i].symbol)] * (b - a + 1))
+        if rows:
+            pulls.append(Pull(k, np.array(rows, dtype=np.int64), np.stack(goal), constraint.rules))
+    frames = {i: list(range(a + f0, b + f0 + 1)) for i, a, b in spans}
     return pulls, frames
 
 
@@ -204,7 +228,7 @@ def apply(values: np.ndarray, class_weights: np.ndarray, *, ctx: FrameContext, t
     # frames no constraint fixed.
     if st.window > 1:
         hold.settle(values, st.window, st.mandatory | st.rest[:, None])
-    np.clip(values, 0.0, controls.intensity, out=values)
+    _clip(values, 0.0, controls.intensity, out=values)
     return Result(st.mandatory, st.closure_frames)
 
 
@@ -292,7 +316,7 @@ def _apply_stacked(lines, group: list, w: int, out: list, controls, target_of) -
     y = np.concatenate(vals)                                        # step 6: hold.settle
     fixed = np.concatenate([st.mandatory | st.rest[:, None] for st in states])
     np.copyto(y, stack.opening(stack.closing(y)), where=~fixed)
-    np.clip(y, 0.0, controls.intensity, out=y)                      # step 7
+    _clip(y, 0.0, controls.intensity, out=y)                      # step 7
     for i, v, a, b, st in zip(group, vals, bounds, bounds[1:], states):
         v[...] = y[a:b]
         out[i] = Result(st.mandatory, st.closure_frames)

@@ -285,9 +285,10 @@ def span_limits(lo, hi, vid, constrained, first, last):
     """For vowel spans (lo, hi) of phonemes ``vid``: the first and last frame a span may grow to without touching a
     closure/contact frame (+-inf where none limits it)."""
     if len(constrained) <= SMALL:
-        return _span_limits_small(np.asarray(lo).tolist(), np.asarray(hi).tolist(), np.asarray(vid).tolist(),
-                                  np.asarray(constrained, bool).tolist(), np.asarray(first).tolist(),
-                                  np.asarray(last).tolist())
+        out_lo, out_hi = span_limits_small(np.asarray(lo).tolist(), np.asarray(hi).tolist(),
+                                           np.asarray(vid).tolist(), np.asarray(constrained, bool).tolist(),
+                                           np.asarray(first).tolist(), np.asarray(last).tolist())
+        return np.array(out_lo, dtype=float), np.array(out_hi, dtype=float)
     cid = np.flatnonzero(np.asarray(constrained, bool))
     if not len(cid):
         return np.full(len(lo), -np.inf), np.full(len(lo), np.inf)
@@ -297,17 +298,17 @@ def span_limits(lo, hi, vid, constrained, first, last):
     return np.minimum(pl + 1, lo), np.maximum(nf - 1, hi)
 
 
-def _span_limits_small(lo: list, hi: list, vid: list, constrained: list, first: list, last: list):
-    """span_limits on lists (the same values, as float arrays)."""
+def span_limits_small(lo: list, hi: list, vid: list, constrained: list, first: list, last: list):
+    """span_limits on lists, to lists (the same values)."""
     cid = [i for i, c in enumerate(constrained) if c]
     if not cid:
-        return np.full(len(lo), -np.inf), np.full(len(lo), np.inf)
+        return [-math.inf] * len(lo), [math.inf] * len(lo)
     out_lo, out_hi = [], []
     for a, b, v in zip(lo, hi, vid):
         k = bisect.bisect_left(cid, v)                # constrained phonemes before vowel v: cid[:k]
         out_lo.append(min(last[k - 1] + 1 if k > 0 else -math.inf, a))
         out_hi.append(max(first[k] - 1 if k < len(cid) else math.inf, b))
-    return np.array(out_lo, dtype=float), np.array(out_hi, dtype=float)
+    return out_lo, out_hi
 
 
 def vowel_target(symbol: str, frame: float, s_f: float, e_f: float) -> str:

@@ -14,6 +14,7 @@ from typing import NamedTuple
 import numpy as np
 
 from . import contacts
+from .fastnp import clip as _clip
 from .frames import FrameContext
 
 
@@ -27,6 +28,8 @@ def _widen(vowels: contacts.VowelFrames, sounds: contacts.SoundSpans, closures: 
            ctx: FrameContext, window: int):
     """(phoneme ids, first, last frames) of the vowel spans inside the clip, each widened towards ``window``
     frames into the neighbouring frames that are no closure (left first, then right)."""
+    if len(sounds.constrained) <= contacts.SMALL:
+        return _widen_small(vowels, sounds, closures, ctx, window)
     lim_lo, lim_hi = contacts.span_limits(vowels.first, vowels.last, vowels.ids, sounds.constrained,
                                           closures.first, closures.last)
     lim_lo = np.maximum(lim_lo, ctx.first_frame).astype(np.int64)
@@ -39,6 +42,27 @@ def _widen(vowels: contacts.VowelFrames, sounds: contacts.SoundSpans, closures: 
     take_l = np.minimum(room_l, need - np.minimum(room_r, need // 2))
     take_r = np.minimum(room_r, need - take_l)
     return vid, lo - take_l, hi + take_r
+
+
+def _widen_small(vowels, sounds, closures, ctx: FrameContext, window: int):
+    """_widen on Python ints (the same values)."""
+    v_lo, v_hi, ids = vowels.first.tolist(), vowels.last.tolist(), vowels.ids.tolist()
+    lim_lo, lim_hi = contacts.span_limits_small(v_lo, v_hi, ids, sounds.constrained.tolist(),
+                                                closures.first.tolist(), closures.last.tolist())
+    f0, f1 = ctx.first_frame, ctx.last_frame
+    vid, out_lo, out_hi = [], [], []
+    for i, a, b, la, lb in zip(ids, v_lo, v_hi, lim_lo, lim_hi):
+        lo, hi = max(a, f0), min(b, f1)
+        if lo > hi:
+            continue
+        need = max(window - (hi - lo + 1), 0)
+        room_l, room_r = max(lo - int(max(la, f0)), 0), max(int(min(lb, f1)) - hi, 0)
+        take_l = min(room_l, need - min(room_r, need // 2))
+        take_r = min(room_r, need - take_l)
+        vid.append(i)
+        out_lo.append(lo - take_l)
+        out_hi.append(hi + take_r)
+    return np.array(vid, dtype=np.int64), np.array(out_lo, dtype=np.int64), np.array(out_hi, dtype=np.int64)
 
 
 def _goals(symbols, vid, frame, owner, sounds: contacts.SoundSpans, target_of) -> np.ndarray:
@@ -75,7 +99,7 @@ def open_vowels(values: np.ndarray, mandatory: np.ndarray, *, ctx: FrameContext,
                     (least_part - now[:, j25]) / np.maximum(goal[:, j25] - now[:, j25], 1e-12), 0.0)
     press = np.where(now[:, j24] > most_press,
                      (now[:, j24] - most_press) / np.maximum(now[:, j24] - goal[:, j24], 1e-12), 0.0)
-    amount = np.clip(np.maximum(part, press), 0.0, 1.0)
+    amount = _clip(np.maximum(part, press), 0.0, 1.0)
     # a vowel with `window` visible frames (or all of them, if it has fewer) shows already: leave it as it is
     span = hi - lo + 1
     seen = np.bincount(owner, weights=(amount == 0), minlength=len(vid))

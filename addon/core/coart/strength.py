@@ -19,6 +19,7 @@ import os
 import numpy as np
 
 from .. import tables
+from .fastnp import clip as _clip
 
 
 @functools.lru_cache(maxsize=None)
@@ -69,7 +70,7 @@ def syllable_gains(analysis: dict, audio=None, pro=None) -> dict:
         pro = pro if pro is not None else prosody_of(analysis, syls, audio)
         source = pro.source
         g = _text_gains(syls) if source == "text" else _voice_gains(pro, syls)
-    g = np.clip(g, 1 - p["range"], 1 + p["range"])
+    g = _clip(g, 1 - p["range"], 1 + p["range"])
     lips = 1 + p["lip_share"] * (g - 1)
     rows = [[round(s.start, 4), round(s.end, 4), round(float(x), 3)] for s, x in zip(syls, g)]
     shut = [[round(a, 4), round(b, 4)] for s in syls for a, b in s.bilabial]

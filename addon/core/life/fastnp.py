@@ -1,12 +1,7 @@
-"""numpy's own ufuncs behind wrappers that cost more than the work on a dialogue line's few hundred samples."""
+"""numpy's own ufuncs behind wrappers that cost more than the work on a dialogue line's few hundred samples
+(coart/fastnp.py, which the co-articulation passes use too)."""
 from __future__ import annotations
 
-try:    # np.clip(x, lo, hi) ends in this ufunc call (numpy 2 renamed numpy.core, with a warning on access)
-    from numpy._core.umath import clip
-except ImportError:
-    try:
-        from numpy.core.umath import clip
-    except ImportError:     # a numpy without either: the wrapper itself (the same result, a little slower)
-        from numpy import clip
+from ..coart.fastnp import clip
 
 __all__ = ["clip"]
