@@ -11,7 +11,7 @@ import pytest
 
 from addon.core.analyze import analyze
 from addon.core.coart import animate, report as coart_report, strength
-from addon.core.coart.curve import evaluate, evaluate_many
+from addon.core.coart.curve import evaluate, evaluate_frames, evaluate_many
 from addon.core.coart.report import sample
 from addon.core.errors import LafalInputError
 from addon.core.exchange import problems
@@ -117,11 +117,21 @@ def test_all_channels_sampled_at_once_equal_each_curve_bit_for_bit():
         for _ in range(int(rng.integers(1, 18))):
             n = int(rng.integers(1, 12))
             kx = np.cumsum(rng.uniform(1.0, 9, n)) + rng.uniform(-20, 20)
+            if rng.random() < 0.4:     # keys on whole frames
+                kx = np.round(kx)
             ky = rng.choice([0.0, -0.0, 0.5, 1.0, -0.3], n) if rng.random() < .5 else rng.uniform(-1, 1, n)
             curves.append((kx, ky))
         for mode in ("bezier", "linear"):
             want = np.stack([evaluate(kx, ky, x, mode) for kx, ky in curves])
             assert evaluate_many(curves, x, mode).tobytes() == want.tobytes()
+        laid = [(kx, ky) for kx, ky in curves if len(kx) > 1]
+        if laid:   # at the integer frames of the keys' range (the report's sampling)
+            lo, hi = min(kx[0] for kx, _ in laid), max(kx[-1] for kx, _ in laid)
+            frames = np.arange(np.floor(lo), np.ceil(hi) + 1).astype(int)
+            want = np.stack([evaluate(kx, ky, frames) for kx, ky in laid])
+            got = evaluate_frames(np.concatenate([kx for kx, _ in laid]), np.concatenate([ky for _, ky in laid]),
+                                  np.array([len(kx) for kx, _ in laid]), frames)
+            assert got.tobytes() == want.tobytes()
 
 
 def test_sample_is_exactly_the_reference_sample():
@@ -134,6 +144,21 @@ def test_sample_is_exactly_the_reference_sample():
         assert v1.tobytes() == v0.tobytes()
 
 
+def test_channels_in_other_forms_give_exactly_the_reference():
+    """The keys converted in one array only for lists of [frame, value] lists; other forms channel by channel."""
+    a = analyze("bapak memukul fafa")
+    base = animate(a, fps=24, frames="none")
+    forms = [lambda kl: [tuple(p) for p in kl], lambda kl: [x for p in kl for x in p], lambda kl: np.array(kl),
+             lambda kl: [[int(f), v] for f, v in kl], lambda kl: [[str(f), str(v)] for f, v in kl],
+             lambda kl: [[f, bool(v)] for f, v in kl]]
+    for form in forms:
+        for every in (1, 2):
+            an = copy.deepcopy(base)
+            for n in list(an["channels"])[::every]:
+                an["channels"][n] = form(an["channels"][n])
+            _both(an, a)
+
+
 @pytest.mark.parametrize("bad", [
     {"fps": 24, "start_frame": 1},
     {"fps": 24, "start_frame": 1, "channels": {}},
@@ -142,6 +167,11 @@ def test_sample_is_exactly_the_reference_sample():
     {"fps": 24, "start_frame": 1, "channels": {"AU25_LipsPart": [[1, 0.0]], "AU26_JawDrop": "x"}},
     {"fps": 24, "start_frame": 1, "channels": {"AU25_LipsPart": []}},
     {"fps": "x", "start_frame": 1, "channels": {"AU25_LipsPart": [[1, 0.0]]}},
+    {"fps": 24, "start_frame": 1, "channels": {"AU25_LipsPart": [[1, 0.0], [3, 1]], "AU26_JawDrop": [[2, 0.0], [2, 1]]}},
+    {"fps": 24, "start_frame": 1, "channels": {"AU25_LipsPart": [[1, 0.0], [3, 1]], "AU26_JawDrop": [[2, 0.0, 1]]}},
+    {"fps": 24, "start_frame": 1, "channels": {"AU25_LipsPart": [[1, 0.0], [3, 1]], "AU26_JawDrop": [[2, "a"]]}},
+    {"fps": 24, "start_frame": 1, "channels": {"AU25_LipsPart": [[1, 0.0], [3, 1]], "AU26_JawDrop": [[2, [1]]]}},
+    {"fps": 24, "start_frame": 1, "channels": {"AU25_LipsPart": [[1, 0.0], [3, float("inf")]], "x": None}},
 ])
 def test_bad_animations_fail_with_the_same_message(bad):
     with pytest.raises(LafalInputError) as want:

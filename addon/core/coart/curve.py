@@ -82,12 +82,23 @@ def evaluate(kx: np.ndarray, ky: np.ndarray, x: np.ndarray, mode: str = "bezier"
     return _interp(_coefs(kx, ky, _tangents(kx, ky), np.arange(len(kx) - 1)), k, x, mode)[0]
 
 
+
+def _laid(KX: np.ndarray, KY: np.ndarray, sizes: np.ndarray):
+    """(coefficients of every key interval, first key of each curve) of curves laid end to end (``sizes`` keys
+    each, at least 2). Every step is elementwise, so each number is the same IEEE operation as for the curve
+    alone, with one exception: an end key's slope is +0.0 alone, but here its dl/dr are the (zeroed) secants
+    across the seam, which may give -0.0, so the ends are set to +0.0 again."""
+    start = np.concatenate(([0], np.cumsum(sizes)[:-1])).astype(np.int64)
+    first, last = np.zeros(len(KX), bool), np.zeros(len(KX), bool)
+    first[start], last[start + sizes - 1] = True, True
+    tan = _tangents(KX, KY, first, last)
+    tan[0][first | last] = 0.0
+    return _coefs(KX, KY, tan, np.flatnonzero(~last)), start
+
+
 def evaluate_many(curves, x: np.ndarray, mode: str = "bezier") -> np.ndarray:
     """(len(curves), len(x)): row i = evaluate(*curves[i], x, mode), bit for bit, in one pass over all the keys
-    (the report samples 16 channels of a few keys each: per-curve calls were mostly numpy overhead). The curves'
-    keys are laid end to end (_tangents' ``first``/``last``); every step is elementwise, so each value is the same
-    IEEE operation as alone. One exception: a key at a curve's end gets slope +0.0 alone, but here its dl/dr are
-    the (zeroed) secants across the seam, which may give -0.0, so the ends are set to +0.0 again."""
+    (the report samples 16 channels of a few keys each: per-curve calls were mostly numpy overhead)."""
     x = np.asarray(x, float)
     out = np.empty((len(curves), len(x)))
     multi, kxs, kys = [], [], []
@@ -101,16 +112,32 @@ def evaluate_many(curves, x: np.ndarray, mode: str = "bezier") -> np.ndarray:
             kys.append(ky)
     if not multi:
         return out
-    sizes = np.array([len(k) for k in kxs])
-    start = np.concatenate(([0], np.cumsum(sizes)[:-1]))
-    KX, KY = np.concatenate(kxs), np.concatenate(kys)
-    first, last = np.zeros(len(KX), bool), np.zeros(len(KX), bool)
-    first[start], last[start + sizes - 1] = True, True
-    tan = _tangents(KX, KY, first, last)
-    tan[0][first | last] = 0.0
-    coef = _coefs(KX, KY, tan, np.flatnonzero(~last))
+    coef, start = _laid(np.concatenate(kxs), np.concatenate(kys), np.array([len(k) for k in kxs]))
     # curve c's interval k is column start[c] - c + k (each curve before it has one interval fewer than keys)
     g = np.concatenate([np.clip(np.searchsorted(kx, x, side="right") - 1, 0, len(kx) - 2) + (s - c)
                         for c, (kx, s) in enumerate(zip(kxs, start))])
     out[multi] = _interp(coef, g, np.tile(x, len(multi)), mode)[0].reshape(len(multi), len(x))
     return out
+
+
+def evaluate_frames(KX: np.ndarray, KY: np.ndarray, sizes: np.ndarray, frames: np.ndarray) -> np.ndarray:
+    """(len(sizes), len(frames)): the Bézier curves laid end to end in KX/KY (``sizes`` keys each, at least 2,
+    within frames[0]..frames[-1]) at ``frames``, consecutive integers; bit for bit what evaluate gives.
+    * Which interval frame f is in (evaluate's searchsorted: the keys <= f) is counted without a search: key <= f
+      exactly when ceil(key) <= f.
+    * Only samples on a live interval (coefs: not constant) go through _interp's Newton steps: on a constant one
+      dy = m0 = m1 = 0, so Y1, Y2, Y3 are all (signed) zeros and ((Y3 u + Y2) u + Y1) u + y0 is the same for
+      every u in [0, 1] (u is never -0.0: it starts as max(r, 0.0) and only shrinks by subtraction), so it is
+      computed once per interval, at u = 0."""
+    m, n = len(sizes), len(frames)
+    coef, start = _laid(KX, KY, sizes)
+    curve_of = np.repeat(np.arange(m), sizes)
+    col = np.clip(np.ceil(KX) - frames[0], 0, n).astype(np.int64)
+    below = np.bincount(curve_of * (n + 1) + col, minlength=m * (n + 1)).reshape(m, n + 1)[:, :n].cumsum(axis=1)
+    g = (np.minimum(np.maximum(below - 1, 0), (sizes - 2)[:, None]) + (start - np.arange(m))[:, None]).ravel()
+    x = np.tile(np.asarray(frames, float), m)
+    live = coef[10, g] != 0
+    const = ((coef[9] * 0.0 + coef[8]) * 0.0 + coef[7]) * 0.0 + coef[2]
+    out = const[g]
+    out[live] = _interp(coef, g[live], x[live], "bezier")[0]
+    return out.reshape(m, n)

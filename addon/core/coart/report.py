@@ -15,6 +15,7 @@ Curves are evaluated at integer frames as Blender draws them (auto-clamped Bézi
 from __future__ import annotations
 
 import math
+from itertools import chain
 from typing import NamedTuple
 
 import numpy as np
@@ -35,81 +36,160 @@ def _controls(animation) -> Controls:
     return make_controls(**{k: v for k, v in raw.items() if k in Controls.__dataclass_fields__})
 
 
+def _checked_channel(name, kl) -> np.ndarray:
+    try:
+        arr = np.asarray(kl, dtype=float).reshape(-1, 2)
+    except (TypeError, ValueError):
+        raise LafalInputError(f"The channel {name} must be a list of [frame, value] pairs.") from None
+    if len(arr) == 0 or not np.all(np.isfinite(arr)) or np.any(np.diff(arr[:, 0]) <= 0):
+        raise LafalInputError(f"The channel {name} needs keys with increasing frames and finite values.")
+    return arr
+
+
+def _all_keys(chans: dict):
+    """(keys (N, 2), first row of each channel, key count of each) of channels that are all lists of [frame,
+    value] lists with increasing frames and finite values, their numbers converted in one np.array (each number
+    as it converts in its channel's array); None for anything else, which _checked_channel then takes channel by
+    channel (and names the first bad one)."""
+    flat, sizes = [], []
+    for kl in chans.values():
+        if type(kl) is not list or not kl:
+            return None
+        flat += kl
+        sizes.append(len(kl))
+    if set(map(type, flat)) != {list} or set(map(len, flat)) != {2}:
+        return None
+    try:   # a flat list of the numbers: numpy converts it several times faster than the nested one
+        arr = np.array(list(chain.from_iterable(flat)), dtype=float)
+    except (TypeError, ValueError):
+        return None
+    if arr.shape != (2 * len(flat),) or not np.isfinite(arr).all():
+        return None
+    arr = arr.reshape(-1, 2)
+    sizes = np.array(sizes)
+    start = np.concatenate(([0], np.cumsum(sizes)[:-1]))
+    rising = np.diff(arr[:, 0]) > 0
+    rising[start[1:] - 1] = True          # the step from one channel's last key to the next one's first
+    return (arr, start, sizes) if rising.all() else None
+
+
 def sample(animation: dict):
-    """(frames, values (n, C)) at integer frames over the animation's range."""
+    """(frames, values (n, C)) at integer frames over the animation's range (each value bit for bit what
+    keys.evaluate gives the channel alone: curve.evaluate_frames)."""
     chans = animation.get("channels")
     if not isinstance(chans, dict) or not chans:
         raise LafalInputError("The animation has no \"channels\"; expected the JSON of animate.")
     names = targets.channels()
-    lo, hi = math.inf, -math.inf
-    parsed = {}
-    for name, kl in chans.items():
-        try:
-            arr = np.asarray(kl, dtype=float).reshape(-1, 2)
-        except (TypeError, ValueError):
-            raise LafalInputError(f"The channel {name} must be a list of [frame, value] pairs.") from None
-        if len(arr) == 0 or not np.all(np.isfinite(arr)) or np.any(np.diff(arr[:, 0]) <= 0):
-            raise LafalInputError(f"The channel {name} needs keys with increasing frames and finite values.")
-        parsed[name] = arr
-        lo, hi = min(lo, arr[0, 0]), max(hi, arr[-1, 0])
-    frames = np.arange(math.floor(lo), math.ceil(hi) + 1)
+    got = _all_keys(chans)
+    if got is None:
+        arrs = [_checked_channel(name, kl) for name, kl in chans.items()]
+        sizes = np.array([len(a) for a in arrs])
+        arr, start = np.concatenate(arrs), np.concatenate(([0], np.cumsum(sizes)[:-1]))
+    else:
+        arr, start, sizes = got
+    frames = np.arange(math.floor(arr[start, 0].min()), math.ceil(arr[start + sizes - 1, 0].max()) + 1)
     values = np.zeros((len(frames), len(names)))
-    have = [j for j, name in enumerate(names) if name in parsed]
-    if have:   # all channels in one pass, each value bit for bit what keys.evaluate gives (curve.evaluate_many)
-        values[:, have] = curve.evaluate_many([(parsed[names[j]][:, 0], parsed[names[j]][:, 1]) for j in have],
-                                              frames, "bezier").T
+    where = {name: k for k, name in enumerate(chans)}
+    cols, rows = [], []
+    for j, name in enumerate(names):
+        k = where.get(name)
+        if k is None:
+            continue
+        if sizes[k] == 1:
+            values[:, j] = arr[start[k], 1]
+        else:
+            cols.append(j)
+            rows.append(k)
+    if cols:
+        st, sz = start[rows], sizes[rows]
+        idx = np.repeat(st - np.concatenate(([0], np.cumsum(sz)[:-1])), sz) + np.arange(sz.sum())
+        values[:, cols] = curve.evaluate_frames(arr[idx, 0], arr[idx, 1], sz, frames).T
     return frames, values
 
 
-def _holds(y: list[float], swing: float) -> list[tuple[float, int]]:
-    """(hold width in frames, frame index) of the significant extrema of y (zig-zag with hysteresis ``swing``).
-    ``y`` is a list of Python floats (the same IEEE operations as on numpy scalars, several times faster); a width
-    is returned as numpy.float64 as when y was an array (round() of a numpy float rounds differently in the
-    report), or an int when both its ends are whole frames."""
-    piv = []  # alternating significant extrema (index)
-    direction, ext = 0, 0
-    for i in range(1, len(y)):
-        if direction >= 0 and y[i] >= y[ext] or direction <= 0 and y[i] <= y[ext]:
-            if direction == 0 and abs(y[i] - y[0]) < swing:
-                continue
-            ext = i if (direction != 0 or abs(y[i] - y[0]) >= swing) else ext
-            if direction == 0:
-                direction = 1 if y[i] > y[0] else -1
-                piv.append(0)
-            continue
-        if abs(y[i] - y[ext]) >= swing:
+def _pivots(y: list[float], swing: float, first: int) -> list[int]:
+    """The alternating significant extrema (indices) of y: a zig-zag with hysteresis ``swing``, starting with 0.
+    ``first``: the first index at least ``swing`` from y[0] (before it the zig-zag has no direction and records
+    nothing). ``y`` is a list of Python floats: the same IEEE operations as on numpy scalars, several times
+    faster."""
+    piv = [0]
+    ext, top = first, y[first]
+    up = top > y[0]
+    for i in range(first + 1, len(y)):
+        v = y[i]
+        if up:
+            if v >= top:
+                ext, top = i, v
+            elif top - v >= swing:        # = abs(v - top): IEEE subtraction is exact up to the sign
+                piv.append(ext)
+                up, ext, top = False, i, v
+        elif v <= top:
+            ext, top = i, v
+        elif v - top >= swing:
             piv.append(ext)
-            direction, ext = -direction, i
-    out = []
-    for a, k, b in zip(piv, piv[1:], piv[2:]):
-        prom = min(abs(y[k] - y[a]), abs(y[k] - y[b]))
-        level = y[k] - math.copysign(prom / 2, y[k] - y[a])
-        sgn = 1 if y[k] > y[a] else -1
-        left = k
-        while left > a and sgn * (y[left - 1] - level) > 0:
-            left -= 1
-        right = k
-        while right < b and sgn * (y[right + 1] - level) > 0:
-            right += 1
-        # interpolate the half-level crossings
-        fl = (left - (sgn * (y[left] - level)) / max(sgn * (y[left] - y[left - 1]), 1e-12)) if left > a else left
-        fr = (right + (sgn * (y[right] - level)) / max(sgn * (y[right] - y[right + 1]), 1e-12)) if right < b else right
-        width = fr - fl
-        out.append((width if isinstance(width, int) else np.float64(width), k))
-    return out
+            up, ext, top = True, i, v
+    return piv
+
+
+def _segments(lo: np.ndarray, count: np.ndarray):
+    """(segment of each element, index lo[s] + position) of consecutive index runs lo[s] .. lo[s] + count[s] - 1."""
+    seg = np.repeat(np.arange(len(lo)), count)
+    starts = np.concatenate(([0], np.cumsum(count)[:-1]))
+    return seg, np.arange(len(seg)) - starts[seg] + lo[seg], starts
+
+
+def _widths(Y: np.ndarray, a: np.ndarray, k: np.ndarray, b: np.ndarray, base: np.ndarray):
+    """Hold width at each extremum k between its neighbouring extrema a < k < b (indices into Y): the width at
+    half the smaller swing, its crossings interpolated. All the extrema at once, elementwise the same operations
+    as walking out from k sample by sample (min/max/copysign of numpy scalars are numpy's): the left end is the
+    last sample in [a, k) not beyond the half level, + 1 (a if there is none), the right end the first in (k, b],
+    - 1 (b if none). (widths, True where both ends are whole frames a and b: the width is then the int b - a)."""
+    ya, yk, yb = Y[a], Y[k], Y[b]
+    prom = np.minimum(np.abs(yk - ya), np.abs(yk - yb))
+    level = yk - np.copysign(prom / 2, yk - ya)
+    sgn = np.where(yk > ya, 1.0, -1.0)
+    seg, i, starts = _segments(a, k - a)
+    left = np.maximum.reduceat(np.where(sgn[seg] * (Y[i] - level[seg]) > 0, a[seg], i + 1), starts)
+    seg, i, starts = _segments(k + 1, b - k)
+    right = np.minimum.reduceat(np.where(sgn[seg] * (Y[i] - level[seg]) > 0, b[seg], i - 1), starts)
+    # interpolate the half-level crossings, at the index within the extremum's own channel (``base``: where its
+    # channel starts in Y), as the width always was: fr - fl of larger numbers would round differently
+    at_l, at_r = left - base, right - base
+    fl = at_l - (sgn * (Y[left] - level)) / np.maximum(sgn * (Y[left] - Y[left - 1]), 1e-12)
+    fl = np.where(left > a, fl, at_l)
+    nxt = np.minimum(right + 1, len(Y) - 1)
+    fr = at_r + (sgn * (Y[right] - level)) / np.maximum(sgn * (Y[right] - Y[nxt]), 1e-12)
+    fr = np.where(right < b, fr, at_r)
+    return fr - fl, (left == a) & (right == b)
 
 
 def channel_holds(V: np.ndarray, names, frames: np.ndarray, swing: float) -> list[tuple[float, str, int]]:
-    """(width, channel, frame) of every significant extremum on every channel (columns of V). A channel whose
-    range max - min is under ``swing`` has none: every |y[i] - y[j]| <= max - min exactly, rounding is monotone,
-    so no difference _holds computes reaches ``swing`` and it never records a pivot."""
-    out = []
-    span = V.max(axis=0) - V.min(axis=0) if len(V) else np.zeros(len(names))
-    f0 = int(frames[0]) if len(frames) else 0
-    for j in np.flatnonzero(span >= swing).tolist():
-        name = names[j]
-        out += [(w, name, f0 + k) for w, k in _holds(V[:, j].tolist(), swing)]
-    return out
+    """(hold width in frames, channel, frame) of the significant extrema of every channel (columns of V), channel
+    by channel in order. A channel none of whose values is ``swing`` from its first has none (the zig-zag never
+    gets a direction): skipped. A width is a numpy.float64, as the report always had it (round() of a numpy
+    float rounds differently), or an int when both its ends are whole frames."""
+    if len(V) < 2:
+        return []
+    away = np.abs(V[1:] - V[0]) >= swing
+    first = away.argmax(axis=0) + 1
+    live = np.flatnonzero(away.any(axis=0)).tolist()
+    cols = V[:, live].T
+    n = len(V)
+    a, k, b, chan = [], [], [], []
+    for c, (j, y) in enumerate(zip(live, cols.tolist())):
+        piv = _pivots(y, swing, int(first[j]))
+        if len(piv) >= 3:
+            a += [c * n + p for p in piv[:-2]]
+            k += [c * n + p for p in piv[1:-1]]
+            b += [c * n + p for p in piv[2:]]
+            chan += [names[j]] * (len(piv) - 2)
+    if not k:
+        return []
+    a, k, b = np.array(a), np.array(k), np.array(b)
+    width, whole = _widths(cols.ravel(), a, k, b, k - k % n)
+    at = (k % n + int(frames[0])).tolist()
+    span = (b - a).tolist()
+    return [(sp if wh else w, name, f) for w, wh, sp, name, f in zip(width, whole.tolist(), span, chan, at)]
 
 
 class SoundFrames(NamedTuple):
@@ -169,19 +249,22 @@ def report(animation: dict, analysis: dict | None = None) -> dict:
     rl = constraints.rules()
     counts = {k: [0, 0] for k in rl}
     leads, misses = [], []
+    closed = {}   # (symbol, class) -> per frame: do the class's rules hold for the symbol's target?
+    f0, f1 = int(frames[0]), int(frames[-1])
     for sym, vis, s_f, e_f in ph:
         if vis not in rl:
             continue
-        tgt = targets.scale(targets.phoneme_target(sym), c)
-        cand = [f for f in constraints.candidate_frames(s_f, e_f) if frames[0] <= f <= frames[-1]]
-        idx = np.array(cand, dtype=int) - int(frames[0])
-        ok = constraints.satisfied(V[idx], tgt, rl[vis].rules, TOL) if len(idx) else np.zeros(0, bool)
+        ok = closed.get((sym, vis))
+        if ok is None:   # on all frames at once: elementwise the same comparisons as on a phoneme's own frames
+            tgt = targets.scale(targets.phoneme_target(sym), c)
+            ok = closed[sym, vis] = constraints.satisfied(V, tgt, rl[vis].rules, TOL).tolist()
         counts[vis][0] += 1
-        if ok.any():
+        hit = next((f - f0 for f in constraints.candidate_frames(s_f, e_f) if f0 <= f <= f1 and ok[f - f0]), None)
+        if hit is not None:
             counts[vis][1] += 1
             if vis == Viseme.BILABIAL:   # the closure lead: from the first closed frame to the sound start
-                k = int(idx[np.argmax(ok)])
-                while k > 0 and constraints.satisfied(V[k - 1:k], tgt, rl[vis].rules, TOL)[0]:
+                k = hit
+                while k > 0 and ok[k - 1]:
                     k -= 1
                 leads.append((s_f - frames[k]) / fps * 1000)
         else:
