@@ -27,7 +27,7 @@ def split_speaker(text: str, objects) -> tuple[object | None, str]:
 
 
 def line_end(p, curves, fps: float) -> float:
-    end = max(float(f.max()) for f, _ in curves.values())
+    end = line.frame_bounds(curves)[1]
     return max(end, p.request.start_frame + p.analysis.get("duration", 0) * fps)
 
 

@@ -35,10 +35,19 @@ def track_name(line_id: str) -> str:
     return PREFIX + str(line_id)
 
 
+_PATHS: dict[str, str] = {}   # key name → data path (asked ~40 times a line when a run packs 10,000 lines)
+
+
 def data_path(key_name: str) -> str:
-    if key_name.startswith('["'):   # a custom property of an Object owner (rigs, 2D mouths: blender/targets.py)
-        return key_name
-    return f'key_blocks["{bpy.utils.escape_identifier(key_name)}"].value'
+    path = _PATHS.get(key_name)
+    if path is None:
+        if key_name.startswith('["'):   # a custom property of an Object owner (rigs, 2D mouths: blender/targets.py)
+            path = key_name
+        else:
+            path = f'key_blocks["{bpy.utils.escape_identifier(key_name)}"].value'
+        if len(_PATHS) < 4096:
+            _PATHS[key_name] = path
+    return path
 
 
 from .tracks import (INDEX_PROP, LIFE_INDEX_PROP, NAME_BYTES, TOP_AT_PROP, TOP_PROP, _find_rest,  # noqa: F401

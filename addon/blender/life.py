@@ -290,11 +290,13 @@ def write(obj, line_id: str, life: dict, on_key: bool = True, head: str | None =
     ``on_key=False``: the blink/brow keys are in the line's page already (blender/pages.py), only the head goes."""
     key = obj.data.shape_keys
     rows = shape_rows(key.key_blocks.keys()) if key else []
-    curves = shape_curves(obj, life)
     if key is not None and on_key:
+        curves = shape_curves(obj, life)
         if curves and key.animation_data is None:
             key.animation_data_create()
         write_track(key, line_id, curves, {k: 0.0 for k in curves})
+    else:   # the keys are in a page already: only which shape keys they are (shape_curves' keys)
+        curves = {(keys.data_path(k), 0) for src, k, _ in rows if life["channels"].get(src)}
     head = head or write_head(obj, line_id, life["channels"])   # head: packed already (the control's name)
     info = [] if head else ["No head control (set the face's \"lafal_head\" property): no head motion."]
     if not curves:

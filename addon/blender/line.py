@@ -143,7 +143,7 @@ def check_start(line_id, start_frame) -> None:
 
 # Planning (no scene change) is in planning.py; its names are this module's too (line.plan, line.GAP_S…), read
 # on first use so that either module may be imported first.
-_PLANNING = frozenset(['GAP_S', '_OVERLAP', '_animate', '_warn_overlaps', 'begin', 'checked_curves', 'checked_request', 'curves_for', 'frames_for', 'limits', 'overlap_warning', 'plan', 'plan_from', 'plan_lines', 'stage_lines', 'timed', 'with_animation'])
+_PLANNING = frozenset(['GAP_S', '_OVERLAP', '_animate', '_warn_overlaps', 'begin', 'checked_curves', 'checked_request', 'frame_bounds', 'curves_for', 'frames_for', 'limits', 'overlap_warning', 'plan', 'plan_from', 'plan_lines', 'stage_lines', 'timed', 'with_animation'])
 
 
 def __getattr__(name):

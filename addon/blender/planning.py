@@ -119,12 +119,19 @@ def curves_for(obj, p: Plan, rows) -> dict:
     return checked_curves(p, curves)
 
 
+def frame_bounds(curves: dict) -> tuple[float, float]:
+    """(first, last) key frame of ``curves`` {name: (frames, values)}: each curve's frames are its F-curve's keys,
+    in increasing order (a line's 16 curves: 32 numpy reductions a line were a part of writing 10,000 lines)."""
+    lo = min(float(f[0]) for f, _ in curves.values() if len(f))
+    hi = max(float(f[-1]) for f, _ in curves.values() if len(f))
+    return lo, hi
+
+
 def checked_curves(p: Plan, curves: dict) -> dict:
     """``curves``, or a LafalInputError when the mapping gave none or they leave Blender's frame range."""
     if not curves:
         raise LafalInputError(f"The mapped channels give no curves for line {p.request.line_id}; check the mapping.")
-    lo = min(float(f.min()) for f, _ in curves.values())
-    hi = max(float(f.max()) for f, _ in curves.values())
+    lo, hi = frame_bounds(curves)
     if lo < -MAX_FRAME or hi > MAX_FRAME:    # checked before anything is written
         raise LafalInputError(f"Line {p.request.line_id} would run to frames {lo:.0f}..{hi:.0f}, outside Blender's "
                               f"frame range (-{MAX_FRAME}..{MAX_FRAME}); start it earlier.")
