@@ -81,4 +81,39 @@ def _plan_chunk(token: int, lines, fps: float, faces: dict, report: bool, last: 
             seeds=[lines[j][6] for j, _ in alive], channels=channels))) if alive else {}
         for (j, a, _), (doc, curves, rep) in zip(group, made):
             out[j] = (True, (a, doc, curves, rep, lives.get(j), analysis_json(a)))
+    return pack_curves(out)
+
+
+# A line's curves are 2 small arrays for each of its ~16 shape keys: pickled one by one they cost more to send
+# than all the rest of the line (0.45 ms a line); a chunk's curves go as two arrays and come back as views.
+def pack_curves(out: list) -> tuple:
+    """plan_chunk's results with every line's curves laid end to end: (results with curves as (names, lengths),
+    frames, values)."""
+    import numpy as np
+    frames, values, packed = [], [], []
+    for item in out:
+        if item[0]:
+            a, doc, curves, rep, life, ajson = item[1]
+            names = tuple(curves)
+            frames.extend(curves[n][0] for n in names)
+            values.extend(curves[n][1] for n in names)
+            item = (True, (a, doc, (names, tuple(len(curves[n][0]) for n in names)), rep, life, ajson))
+        packed.append(item)
+    cat = (lambda xs: np.concatenate(xs) if xs else np.zeros(0))  # noqa: E731
+    return packed, cat(frames), cat(values)
+
+
+def unpack_curves(got: tuple) -> list:
+    """pack_curves undone: each line's {name: (frames, values)} (views of the two arrays)."""
+    packed, frames, values = got
+    out, at = [], 0
+    for item in packed:
+        if item[0]:
+            a, doc, (names, lens), rep, life, ajson = item[1]
+            curves = {}
+            for n, k in zip(names, lens):
+                curves[n] = (frames[at:at + k], values[at:at + k])
+                at += k
+            item = (True, (a, doc, curves, rep, life, ajson))
+        out.append(item)
     return out

@@ -187,10 +187,10 @@ class Stager:
     def _collect(self, end: int) -> None:
         """The plans of the lines made in the workers before position ``end``, in order (a line's error raised at
         its turn)."""
-        from . import line
+        from . import jobs, line
         while self.planned and self.planned[0][1][0][0] < end:
             job, at = self.planned.pop(0)
-            for (pos, req), (ok, value) in zip(at, self.pool.result(job)):
+            for (pos, req), (ok, value) in zip(at, jobs.unpack_curves(self.pool.result(job))):
                 if not ok:
                     raise value
                 analysis, doc, curves, report, life, ajson = value
