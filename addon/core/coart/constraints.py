@@ -137,7 +137,7 @@ def pull(values: np.ndarray, p: Pull, amount=None) -> None:
     both = _columns(tuple(p.rules)) if amount is None else None
     if both is not None:   # all the rules' channels at once: per element the same min / max / goal
         cols, at_most, at_least = both
-        at = np.ix_(p.rows, cols)
+        at = (p.rows[:, None], cols)   # np.ix_(p.rows, cols), without its checks
         now, goal = values[at], p.goal[:, cols]
         values[at] = np.where(at_most, np.minimum(now, goal), np.where(at_least, np.maximum(now, goal), goal))
         return
@@ -197,7 +197,7 @@ def mark_contacts(class_weights: np.ndarray, mandatory: np.ndarray, pulls) -> No
     for p in pulls:
         class_weights[p.rows] = 0.0
         class_weights[p.rows, p.viseme] = 1.0
-        mandatory[np.ix_(p.rows, [j for j, _ in p.rules])] = True
+        mandatory[p.rows[:, None], [j for j, _ in p.rules]] = True   # np.ix_ of the two
 
 
 class Result(NamedTuple):

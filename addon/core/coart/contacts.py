@@ -20,6 +20,7 @@ flicker), so both count exactly the same frames: both build SoundSpans and call 
 from __future__ import annotations
 
 import bisect
+import itertools
 import math
 from typing import NamedTuple
 
@@ -126,7 +127,8 @@ def closure_spans(s_f, e_f, constrained, window: int):
     if len(s_f) <= SMALL:
         first, last = _closure_spans_small(np.asarray(s_f, float).tolist(), np.asarray(e_f, float).tolist(),
                                            np.asarray(constrained, bool).tolist(), window)
-        return _separate(np.array(first, dtype=np.int64), np.array(last, dtype=np.int64))
+        _separate_lists(first, last)
+        return np.array(first, dtype=np.int64), np.array(last, dtype=np.int64)
     s_f, e_f = np.asarray(s_f, float), np.asarray(e_f, float)
     constrained = np.asarray(constrained, bool)
     lo, hi = sound_frames(s_f, e_f)
@@ -215,6 +217,17 @@ def _separate(first: np.ndarray, last: np.ndarray):
     return first, last
 
 
+def _separate_lists(first: list, last: list) -> None:
+    """_separate on lists of ints, in place (the same steps)."""
+    for k in [k for k in range(len(first) - 1) if first[k + 1] <= last[k]]:
+        if first[k + 1] > last[k]:
+            continue
+        if last[k] + 1 <= last[k + 1]:
+            first[k + 1] = last[k] + 1
+        elif last[k + 1] - 1 >= first[k]:
+            last[k], first[k + 1] = last[k + 1] - 1, last[k + 1]
+
+
 def vowel_spans(s_f, e_f, symbols, constrained, first, last):
     """(phoneme indices, lo, hi) of every vowel's own frames (inclusive; hi < lo when a vowel keeps none), and
     whether a closure/contact frame touches the span on the left and on the right."""
@@ -260,10 +273,8 @@ def _vowel_spans_small(s_f: list, e_f: list, symbols, constrained: list, first: 
         lb[i] = b
     for i, a in zip(cid, first):
         fa[i] = a
-    for i in range(1, n):                   # last closure frame of phonemes up to i
-        lb[i] = max(lb[i - 1], lb[i])
-    for i in range(n - 2, -1, -1):          # first closure frame of phonemes from i on
-        fa[i] = min(fa[i + 1], fa[i])
+    lb = list(itertools.accumulate(lb, max))               # last closure frame of phonemes up to i
+    fa = list(itertools.accumulate(fa[::-1], min))[::-1]   # first closure frame of phonemes from i on
     v_lo, v_hi, c_before, c_after = [], [], [], []
     for i in ids:
         before = lb[i - 1] if i >= 1 else -inf
