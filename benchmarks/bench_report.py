@@ -5,7 +5,8 @@ with other controls) are reported by the report before the speed work (tests/cor
 copy of coart/report.py at da92567) and by the current coart.report, in the same process, taking turns within each
 round; the figure is the best round's CPU time (time.process_time) per report: the machine is shared, read the
 ratio. Every report is checked to be exactly the reference's (keys, values, types, float bits). Also
-problems.report_lines (what the batch prints per shot) with the current report.
+coart.report.report_many (all the lines of a chunk at once, chunks of 128 as blender/mapping.finish_mapped gets
+them) and problems.report_lines / report_lines_many (what the batch prints per shot).
 
 Run: .venv/bin/python benchmarks/bench_report.py [--lines 300] [--rounds 5]
 """
@@ -21,6 +22,7 @@ sys.path.insert(0, ROOT)
 
 from addon.core.analyze import analyze  # noqa: E402
 from addon.core.coart import animate, report  # noqa: E402
+from addon.core.coart.report import report_many  # noqa: E402
 from addon.core.exchange import problems  # noqa: E402
 from script_lines import distinct_lines  # noqa: E402
 from tests.core import report_reference as ref  # noqa: E402
@@ -42,6 +44,14 @@ def cpu_ms(fn, data) -> float:
     return (time.process_time() - t0) / len(data) * 1000
 
 
+def cpu_ms_many(fn, data, chunk=128) -> float:
+    t0 = time.process_time()
+    for i in range(0, len(data), chunk):
+        part = data[i:i + chunk]
+        fn([an for an, _ in part], [a for _, a in part])
+    return (time.process_time() - t0) / len(data) * 1000
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--lines", type=int, default=300)
@@ -52,17 +62,26 @@ def main() -> None:
         ref.assert_exact(report(an, a), ref.report(an, a))
         ref.assert_exact(report(an), ref.report(an))
     print(f"{len(data)} distinct lines: every report exactly the reference's (with and without the analysis)")
-    lines_new = lambda an, a: problems.report_lines(a, an)  # noqa: E731
-    best = {"old": float("inf"), "new": float("inf"), "lines": float("inf")}
+    many = report_many([an for an, _ in data], [a for _, a in data])
+    for rep, (an, a) in zip(many, data):
+        ref.assert_exact(rep, ref.report(an, a))
+    print("report_many of all of them: every report exactly the reference's")
+    lines_one = lambda an, a: problems.report_lines(a, an)  # noqa: E731
+    lines_many = lambda ans, analyses: problems.report_lines_many(analyses, ans)  # noqa: E731
+    best = {k: float("inf") for k in ("old", "new", "many", "lines", "lines_many")}
     for _ in range(args.rounds):
         best["old"] = min(best["old"], cpu_ms(ref.report, data))
         best["new"] = min(best["new"], cpu_ms(report, data))
-        best["lines"] = min(best["lines"], cpu_ms(lines_new, data))
-    print(f"report, CPU ms/report (best of {args.rounds} rounds, same process):")
-    print(f"  old (da92567, tests/core/report_reference.py): {best['old']:7.3f}")
-    print(f"  new (coart.report):                            {best['new']:7.3f}")
-    print(f"  ratio old/new:                                 {best['old'] / best['new']:7.2f}x")
-    print(f"problems.report_lines (the batch's per-shot text), new: {best['lines']:7.3f} ms/line")
+        best["many"] = min(best["many"], cpu_ms_many(report_many, data))
+        best["lines"] = min(best["lines"], cpu_ms(lines_one, data))
+        best["lines_many"] = min(best["lines_many"], cpu_ms_many(lines_many, data))
+    old = best["old"]
+    print(f"CPU ms per line (best of {args.rounds} rounds, same process, shared machine: read the ratios):")
+    print(f"  report, old (da92567, tests/core/report_reference.py): {old:7.3f}")
+    print(f"  report, new (coart.report), line by line:             {best['new']:7.3f}   x{old / best['new']:.2f}")
+    print(f"  report_many, new, 128 lines a call:                   {best['many']:7.3f}   x{old / best['many']:.2f}")
+    print(f"  problems.report_lines, new, line by line:             {best['lines']:7.3f}")
+    print(f"  problems.report_lines_many, new, 128 lines a call:    {best['lines_many']:7.3f}")
 
 
 if __name__ == "__main__":

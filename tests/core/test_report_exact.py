@@ -12,7 +12,7 @@ import pytest
 from addon.core.analyze import analyze
 from addon.core.coart import animate, report as coart_report, strength
 from addon.core.coart.curve import evaluate, evaluate_frames, evaluate_many
-from addon.core.coart.report import sample
+from addon.core.coart.report import report_many as coart_report_many, sample
 from addon.core.errors import LafalInputError
 from addon.core.exchange import problems
 from tests.core import report_reference as ref
@@ -125,12 +125,14 @@ def test_all_channels_sampled_at_once_equal_each_curve_bit_for_bit():
             want = np.stack([evaluate(kx, ky, x, mode) for kx, ky in curves])
             assert evaluate_many(curves, x, mode).tobytes() == want.tobytes()
         laid = [(kx, ky) for kx, ky in curves if len(kx) > 1]
-        if laid:   # at the integer frames of the keys' range (the report's sampling)
-            lo, hi = min(kx[0] for kx, _ in laid), max(kx[-1] for kx, _ in laid)
-            frames = np.arange(np.floor(lo), np.ceil(hi) + 1).astype(int)
-            want = np.stack([evaluate(kx, ky, frames) for kx, ky in laid])
+        if laid:   # each curve at the integer frames of a range around its keys (the report's sampling)
+            first = [int(np.floor(kx[0])) - int(rng.integers(0, 4)) for kx, _ in laid]
+            last = [int(np.ceil(kx[-1])) + int(rng.integers(0, 4)) for kx, _ in laid]
+            want = np.concatenate([evaluate(kx, ky, np.arange(f, e + 1))
+                                   for (kx, ky), f, e in zip(laid, first, last)])
             got = evaluate_frames(np.concatenate([kx for kx, _ in laid]), np.concatenate([ky for _, ky in laid]),
-                                  np.array([len(kx) for kx, _ in laid]), frames)
+                                  np.array([len(kx) for kx, _ in laid]), np.array(first),
+                                  np.array(last) - np.array(first) + 1)
             assert got.tobytes() == want.tobytes()
 
 
@@ -187,3 +189,57 @@ def test_problems_check_carries_the_exact_report():
         an = animate(a, fps=24, start_frame=50, frames="none")
         chk = problems.check(a, an)
         ref.assert_exact(chk["report"], ref.report(an, a))
+
+
+def _animations():
+    """Varied lines (fps, controls, start frames) and degenerate ones, with and without their analysis."""
+    out = []
+    for k in range(0, 120, 3):
+        a = analyze(LINES[k])
+        fps, ctl = FPS[k % len(FPS)], CONTROLS[(k // 2) % len(CONTROLS)]
+        an = animate(a, fps=fps, start_frame=(1, 100, -37, 0)[k % 4], frames="none", **ctl)
+        out.append((an, a if k % 2 else None))
+    one = copy.deepcopy(out[0][0])
+    one["channels"] = {n: kl[:1] for n, kl in one["channels"].items()}
+    out.insert(5, (one, None))
+    few = copy.deepcopy(out[1][0])
+    few["channels"] = dict(list(few["channels"].items())[::4])
+    out.insert(9, (few, None))
+    return out
+
+
+def test_many_reports_at_once_are_exactly_each_reference():
+    lines = _animations()
+    got = coart_report_many([an for an, _ in lines], [a for _, a in lines])
+    assert len(got) == len(lines)
+    for rep, (an, a) in zip(got, lines):
+        ref.assert_exact(rep, ref.report(an, a))
+    odd = copy.deepcopy(lines[:4])            # a channel in another form: the keys line by line
+    odd[2][0]["channels"]["AU26_JawDrop"] = [tuple(p) for p in odd[2][0]["channels"]["AU26_JawDrop"]]
+    for rep, (an, a) in zip(coart_report_many([an for an, _ in odd], [a for _, a in odd]), odd):
+        ref.assert_exact(rep, ref.report(an, a))
+
+
+def test_many_reports_raise_what_the_first_bad_line_raises():
+    lines = _animations()[:6]
+    bad_channels = copy.deepcopy(lines[4][0])
+    bad_channels["channels"]["AU25_LipsPart"] = [[1, 0.0], [1, 1.0]]
+    bad_analysis = dict(lines[1][1] or analyze(LINES[3]), words="x")
+    for animations, analyses in [
+            ([an for an, _ in lines[:4]] + [bad_channels], [a for _, a in lines[:5]]),
+            ([lines[0][0], lines[1][0], bad_channels], [None, bad_analysis, None]),
+            ([lines[0][0], "x", bad_channels], [None, None, None])]:
+        with pytest.raises(Exception) as want:
+            for an, a in zip(animations, analyses):
+                ref.report(an, a)
+        with pytest.raises(Exception) as got:
+            coart_report_many(animations, analyses)
+        assert type(got.value) is type(want.value) and str(got.value) == str(want.value)
+
+
+def test_report_lines_of_many_shots_are_each_lines_report():
+    lines = [(an, a) for an, a in _animations() if a is not None][:12]
+    many = problems.report_lines_many([a for _, a in lines], [an for an, _ in lines], limit=3)
+    assert many == [problems.report_lines(a, an, limit=3) for an, a in lines]
+    assert [c["report"] for c in problems.check_many([a for _, a in lines], [an for an, _ in lines])] == \
+        [coart_report(an, a) for an, a in lines]

@@ -120,24 +120,32 @@ def evaluate_many(curves, x: np.ndarray, mode: str = "bezier") -> np.ndarray:
     return out
 
 
-def evaluate_frames(KX: np.ndarray, KY: np.ndarray, sizes: np.ndarray, frames: np.ndarray) -> np.ndarray:
-    """(len(sizes), len(frames)): the Bézier curves laid end to end in KX/KY (``sizes`` keys each, at least 2,
-    within frames[0]..frames[-1]) at ``frames``, consecutive integers; bit for bit what evaluate gives.
+def evaluate_frames(KX: np.ndarray, KY: np.ndarray, sizes: np.ndarray, first: np.ndarray,
+                    count: np.ndarray) -> np.ndarray:
+    """The Bézier curves laid end to end in KX/KY (``sizes`` keys each, at least 2), curve c at the integer
+    frames first[c] .. first[c] + count[c] - 1 (its keys within them), laid end to end: bit for bit what
+    evaluate gives.
     * Which interval frame f is in (evaluate's searchsorted: the keys <= f) is counted without a search: key <= f
       exactly when ceil(key) <= f.
     * Only samples on a live interval (coefs: not constant) go through _interp's Newton steps: on a constant one
       dy = m0 = m1 = 0, so Y1, Y2, Y3 are all (signed) zeros and ((Y3 u + Y2) u + Y1) u + y0 is the same for
       every u in [0, 1] (u is never -0.0: it starts as max(r, 0.0) and only shrinks by subtraction), so it is
       computed once per interval, at u = 0."""
-    m, n = len(sizes), len(frames)
+    m = len(sizes)
     coef, start = _laid(KX, KY, sizes)
     curve_of = np.repeat(np.arange(m), sizes)
-    col = np.clip(np.ceil(KX) - frames[0], 0, n).astype(np.int64)
-    below = np.bincount(curve_of * (n + 1) + col, minlength=m * (n + 1)).reshape(m, n + 1)[:, :n].cumsum(axis=1)
-    g = (np.minimum(np.maximum(below - 1, 0), (sizes - 2)[:, None]) + (start - np.arange(m))[:, None]).ravel()
-    x = np.tile(np.asarray(frames, float), m)
+    slot = np.concatenate(([0], np.cumsum(count + 1)[:-1]))          # count + 1 tally slots per curve
+    col = np.clip(np.ceil(KX) - first[curve_of], 0, count[curve_of]).astype(np.int64)
+    tally = np.bincount(slot[curve_of] + col, minlength=int((count + 1).sum()))
+    run = np.cumsum(tally)
+    sample_of = np.repeat(np.arange(m), count)
+    pos = np.arange(len(sample_of)) - np.concatenate(([0], np.cumsum(count)[:-1]))[sample_of]
+    s0 = slot[sample_of]
+    below = run[s0 + pos] - (run[s0] - tally[s0])                       # keys <= the frame, in its own curve
+    g = np.minimum(np.maximum(below - 1, 0), sizes[sample_of] - 2) + (start - np.arange(m))[sample_of]
+    x = (first[sample_of] + pos).astype(float)
     live = coef[10, g] != 0
     const = ((coef[9] * 0.0 + coef[8]) * 0.0 + coef[7]) * 0.0 + coef[2]
     out = const[g]
     out[live] = _interp(coef, g[live], x[live], "bezier")[0]
-    return out.reshape(m, n)
+    return out

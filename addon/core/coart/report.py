@@ -14,15 +14,14 @@ Curves are evaluated at integer frames as Blender draws them (auto-clamped Bézi
 """
 from __future__ import annotations
 
-import math
-from itertools import chain
 from typing import NamedTuple
 
 import numpy as np
 
 from ..errors import LafalInputError
 from ..phonemes import Viseme
-from . import constraints, contacts, curve, hold, segments, targets, timings
+from . import constraints, contacts, hold, segments, targets, timings
+from .report_curves import holds_many, sample, sample_many  # noqa: F401  (sample: tests import it from here)
 from .controls import Controls, make_controls
 from .tuning import FRAME_TOUCH
 
@@ -34,162 +33,6 @@ TOL = 0.005     # closure / target check tolerance
 def _controls(animation) -> Controls:
     raw = animation.get("controls") or {}
     return make_controls(**{k: v for k, v in raw.items() if k in Controls.__dataclass_fields__})
-
-
-def _checked_channel(name, kl) -> np.ndarray:
-    try:
-        arr = np.asarray(kl, dtype=float).reshape(-1, 2)
-    except (TypeError, ValueError):
-        raise LafalInputError(f"The channel {name} must be a list of [frame, value] pairs.") from None
-    if len(arr) == 0 or not np.all(np.isfinite(arr)) or np.any(np.diff(arr[:, 0]) <= 0):
-        raise LafalInputError(f"The channel {name} needs keys with increasing frames and finite values.")
-    return arr
-
-
-def _all_keys(chans: dict):
-    """(keys (N, 2), first row of each channel, key count of each) of channels that are all lists of [frame,
-    value] lists with increasing frames and finite values, their numbers converted in one np.array (each number
-    as it converts in its channel's array); None for anything else, which _checked_channel then takes channel by
-    channel (and names the first bad one)."""
-    flat, sizes = [], []
-    for kl in chans.values():
-        if type(kl) is not list or not kl:
-            return None
-        flat += kl
-        sizes.append(len(kl))
-    if set(map(type, flat)) != {list} or set(map(len, flat)) != {2}:
-        return None
-    try:   # a flat list of the numbers: numpy converts it several times faster than the nested one
-        arr = np.array(list(chain.from_iterable(flat)), dtype=float)
-    except (TypeError, ValueError):
-        return None
-    if arr.shape != (2 * len(flat),) or not np.isfinite(arr).all():
-        return None
-    arr = arr.reshape(-1, 2)
-    sizes = np.array(sizes)
-    start = np.concatenate(([0], np.cumsum(sizes)[:-1]))
-    rising = np.diff(arr[:, 0]) > 0
-    rising[start[1:] - 1] = True          # the step from one channel's last key to the next one's first
-    return (arr, start, sizes) if rising.all() else None
-
-
-def sample(animation: dict):
-    """(frames, values (n, C)) at integer frames over the animation's range (each value bit for bit what
-    keys.evaluate gives the channel alone: curve.evaluate_frames)."""
-    chans = animation.get("channels")
-    if not isinstance(chans, dict) or not chans:
-        raise LafalInputError("The animation has no \"channels\"; expected the JSON of animate.")
-    names = targets.channels()
-    got = _all_keys(chans)
-    if got is None:
-        arrs = [_checked_channel(name, kl) for name, kl in chans.items()]
-        sizes = np.array([len(a) for a in arrs])
-        arr, start = np.concatenate(arrs), np.concatenate(([0], np.cumsum(sizes)[:-1]))
-    else:
-        arr, start, sizes = got
-    frames = np.arange(math.floor(arr[start, 0].min()), math.ceil(arr[start + sizes - 1, 0].max()) + 1)
-    values = np.zeros((len(frames), len(names)))
-    where = {name: k for k, name in enumerate(chans)}
-    cols, rows = [], []
-    for j, name in enumerate(names):
-        k = where.get(name)
-        if k is None:
-            continue
-        if sizes[k] == 1:
-            values[:, j] = arr[start[k], 1]
-        else:
-            cols.append(j)
-            rows.append(k)
-    if cols:
-        st, sz = start[rows], sizes[rows]
-        idx = np.repeat(st - np.concatenate(([0], np.cumsum(sz)[:-1])), sz) + np.arange(sz.sum())
-        values[:, cols] = curve.evaluate_frames(arr[idx, 0], arr[idx, 1], sz, frames).T
-    return frames, values
-
-
-def _pivots(y: list[float], swing: float, first: int) -> list[int]:
-    """The alternating significant extrema (indices) of y: a zig-zag with hysteresis ``swing``, starting with 0.
-    ``first``: the first index at least ``swing`` from y[0] (before it the zig-zag has no direction and records
-    nothing). ``y`` is a list of Python floats: the same IEEE operations as on numpy scalars, several times
-    faster."""
-    piv = [0]
-    ext, top = first, y[first]
-    up = top > y[0]
-    for i in range(first + 1, len(y)):
-        v = y[i]
-        if up:
-            if v >= top:
-                ext, top = i, v
-            elif top - v >= swing:        # = abs(v - top): IEEE subtraction is exact up to the sign
-                piv.append(ext)
-                up, ext, top = False, i, v
-        elif v <= top:
-            ext, top = i, v
-        elif v - top >= swing:
-            piv.append(ext)
-            up, ext, top = True, i, v
-    return piv
-
-
-def _segments(lo: np.ndarray, count: np.ndarray):
-    """(segment of each element, index lo[s] + position) of consecutive index runs lo[s] .. lo[s] + count[s] - 1."""
-    seg = np.repeat(np.arange(len(lo)), count)
-    starts = np.concatenate(([0], np.cumsum(count)[:-1]))
-    return seg, np.arange(len(seg)) - starts[seg] + lo[seg], starts
-
-
-def _widths(Y: np.ndarray, a: np.ndarray, k: np.ndarray, b: np.ndarray, base: np.ndarray):
-    """Hold width at each extremum k between its neighbouring extrema a < k < b (indices into Y): the width at
-    half the smaller swing, its crossings interpolated. All the extrema at once, elementwise the same operations
-    as walking out from k sample by sample (min/max/copysign of numpy scalars are numpy's): the left end is the
-    last sample in [a, k) not beyond the half level, + 1 (a if there is none), the right end the first in (k, b],
-    - 1 (b if none). (widths, True where both ends are whole frames a and b: the width is then the int b - a)."""
-    ya, yk, yb = Y[a], Y[k], Y[b]
-    prom = np.minimum(np.abs(yk - ya), np.abs(yk - yb))
-    level = yk - np.copysign(prom / 2, yk - ya)
-    sgn = np.where(yk > ya, 1.0, -1.0)
-    seg, i, starts = _segments(a, k - a)
-    left = np.maximum.reduceat(np.where(sgn[seg] * (Y[i] - level[seg]) > 0, a[seg], i + 1), starts)
-    seg, i, starts = _segments(k + 1, b - k)
-    right = np.minimum.reduceat(np.where(sgn[seg] * (Y[i] - level[seg]) > 0, b[seg], i - 1), starts)
-    # interpolate the half-level crossings, at the index within the extremum's own channel (``base``: where its
-    # channel starts in Y), as the width always was: fr - fl of larger numbers would round differently
-    at_l, at_r = left - base, right - base
-    fl = at_l - (sgn * (Y[left] - level)) / np.maximum(sgn * (Y[left] - Y[left - 1]), 1e-12)
-    fl = np.where(left > a, fl, at_l)
-    nxt = np.minimum(right + 1, len(Y) - 1)
-    fr = at_r + (sgn * (Y[right] - level)) / np.maximum(sgn * (Y[right] - Y[nxt]), 1e-12)
-    fr = np.where(right < b, fr, at_r)
-    return fr - fl, (left == a) & (right == b)
-
-
-def channel_holds(V: np.ndarray, names, frames: np.ndarray, swing: float) -> list[tuple[float, str, int]]:
-    """(hold width in frames, channel, frame) of the significant extrema of every channel (columns of V), channel
-    by channel in order. A channel none of whose values is ``swing`` from its first has none (the zig-zag never
-    gets a direction): skipped. A width is a numpy.float64, as the report always had it (round() of a numpy
-    float rounds differently), or an int when both its ends are whole frames."""
-    if len(V) < 2:
-        return []
-    away = np.abs(V[1:] - V[0]) >= swing
-    first = away.argmax(axis=0) + 1
-    live = np.flatnonzero(away.any(axis=0)).tolist()
-    cols = V[:, live].T
-    n = len(V)
-    a, k, b, chan = [], [], [], []
-    for c, (j, y) in enumerate(zip(live, cols.tolist())):
-        piv = _pivots(y, swing, int(first[j]))
-        if len(piv) >= 3:
-            a += [c * n + p for p in piv[:-2]]
-            k += [c * n + p for p in piv[1:-1]]
-            b += [c * n + p for p in piv[2:]]
-            chan += [names[j]] * (len(piv) - 2)
-    if not k:
-        return []
-    a, k, b = np.array(a), np.array(k), np.array(b)
-    width, whole = _widths(cols.ravel(), a, k, b, k - k % n)
-    at = (k % n + int(frames[0])).tolist()
-    span = (b - a).tolist()
-    return [(sp if wh else w, name, f) for w, wh, sp, name, f in zip(width, whole.tolist(), span, chan, at)]
 
 
 class SoundFrames(NamedTuple):
@@ -229,7 +72,7 @@ def _rest_rule(animation, analysis, c, fps, start_frame):
                                                           for x, y in longs), c)
 
 
-def report(animation: dict, analysis: dict | None = None) -> dict:
+def _head(animation) -> tuple[float, float, Controls]:
     if not isinstance(animation, dict):
         raise LafalInputError("The animation must be a JSON object (the output of animate).")
     try:
@@ -237,8 +80,38 @@ def report(animation: dict, analysis: dict | None = None) -> dict:
         start_frame = float(animation["start_frame"])
     except (KeyError, TypeError, ValueError):
         raise LafalInputError("The animation needs numeric \"fps\" and \"start_frame\".") from None
-    c = _controls(animation)
-    frames, V = sample(animation)
+    return fps, start_frame, _controls(animation)
+
+
+def report(animation: dict, analysis: dict | None = None) -> dict:
+    return _reports([animation], [analysis])[0]
+
+
+def report_many(animations, analyses=None) -> list[dict]:
+    """[report(animation, analysis)] of many lines (the batch reports every shot): the same dicts, with the
+    sampling and the hold widths of all the lines done together (report_curves.py). Raises what reporting them
+    one by one raises first (on any error the lines are taken again one by one)."""
+    animations = list(animations)
+    analyses = [None] * len(animations) if analyses is None else list(analyses)
+    if len(analyses) != len(animations):
+        raise LafalInputError(f"{len(animations)} animations but {len(analyses)} analyses.")
+    try:
+        return _reports(animations, analyses)
+    except Exception:
+        if len(animations) < 2:
+            raise
+        return [report(an, a) for an, a in zip(animations, analyses)]
+
+
+def _reports(animations: list, analyses: list) -> list[dict]:
+    heads = [_head(an) for an in animations]
+    sampled = sample_many(animations)
+    holds = holds_many([(frames, V, SWING * c.intensity) for (frames, V), (_, _, c) in zip(sampled, heads)])
+    return [_report(an, a, *h, *fv, hl) for an, a, h, fv, hl in zip(animations, analyses, heads, sampled, holds)]
+
+
+def _report(animation: dict, analysis: dict | None, fps: float, start_frame: float, c: Controls,
+            frames: np.ndarray, V: np.ndarray, holds: list) -> dict:
     names = targets.channels()
     if analysis is not None:
         ph = [SoundFrames(p.symbol, p.viseme, start_frame + p.start * fps, start_frame + p.end * fps)
@@ -269,7 +142,6 @@ def report(animation: dict, analysis: dict | None = None) -> dict:
                 leads.append((s_f - frames[k]) / fps * 1000)
         else:
             misses.append(f"{sym}@{s_f:.1f}")
-    holds = channel_holds(V, names, frames, SWING * c.intensity)
     # min_hold in the whole frames the hold pass works in (coart/hold.py): 2 frames at 25 fps, not 2.08
     w = hold.frames_for(c.effective_min_hold, fps)
     min_hold_f = w if w > 1 else c.effective_min_hold * fps

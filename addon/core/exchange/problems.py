@@ -74,14 +74,31 @@ def summary(rep: dict) -> list[str]:
 def check(analysis: dict, animation: dict) -> dict:
     """{"summary": [...], "problems": [{"kind", "frame", "message"}], "report": coart.report(...)} of one line."""
     from ..coart import report
-    rep = report(animation, analysis)
+    return _check(analysis, animation, report(animation, analysis))
+
+
+def check_many(analyses: list, animations: list) -> list[dict]:
+    """[check(analysis, animation)] of many lines, their reports made together (coart.report_many: the same)."""
+    from ..coart.report import report_many
+    return [_check(a, an, rep) for a, an, rep in zip(analyses, animations, report_many(animations, analyses))]
+
+
+def _check(analysis: dict, animation: dict, rep: dict) -> dict:
     probs = problems(rep, analysis, float(animation.get("start_frame", 1)), float(animation.get("fps", 24)))
     return {"summary": summary(rep), "problems": [p.__dict__ for p in probs], "report": rep}
 
 
 def report_lines(analysis: dict, animation: dict, limit: int = 20) -> list[str]:
     """The line's report for text output (batch): the summary, then one line per problem with its frame."""
-    chk = check(analysis, animation)
+    return _lines(check(analysis, animation), limit)
+
+
+def report_lines_many(analyses: list, animations: list, limit: int = 20) -> list[list[str]]:
+    """[report_lines(analysis, animation)] of many lines (the batch's shots), the reports made together."""
+    return [_lines(chk, limit) for chk in check_many(analyses, animations)]
+
+
+def _lines(chk: dict, limit: int) -> list[str]:
     out = list(chk["summary"])
     out += [f"frame {p['frame']}: {p['message']}" for p in chk["problems"][:limit]]
     if len(chk["problems"]) > limit:
