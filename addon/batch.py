@@ -309,7 +309,7 @@ def _plan(args, reqs, shots, fps, obj, rows, pool=None):
                 line.validate_target(o)
                 cast_of[who] = (o, target_rows(o, args))
         return cast.place_cast([(r, *cast_of[s.get("character") or obj.name]) for r, s in zip(reqs, shots)], fps,
-                               args.start_frame, pool=pool, slim=True, report=True)
+                               args.start_frame, pool=pool, slim=True, report=True, place_first=True)
     # slim + report: each shot's report is made with its keys, which then go (the writers read the curves)
     return line.stage_lines(reqs, fps, obj, rows, args.start_frame, pool=pool, slim=True, report=True)
 

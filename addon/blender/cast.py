@@ -42,10 +42,11 @@ def plan_cast(items, fps: float, first_start: int, progress=None, pool=None, sli
 
 
 def place_cast(items, fps: float, first_start: int, progress=None, pool=None, slim: bool = False,
-               report: bool = False, ahead=None):
+               report: bool = False, ahead=None, place_first: bool = False):
     """plan_cast up to placing the lines: the staging.Stager, whose ``done()`` gives plan_cast's result (with a
-    pool the lines are being made in the workers meanwhile; ``ahead``: a run's staging.Ahead)."""
-    stage = staging.Stager(fps, pool, slim, report, ahead)
+    pool the lines are being made in the workers meanwhile; ``ahead``: a run's staging.Ahead; ``place_first``:
+    every line is placed before any is written, the batch)."""
+    stage = staging.Stager(fps, pool, slim, report, ahead, place_first)
     stage.analyse_ahead([req for req, _, _ in items])
     next_start, last_end = first_start, {}
     for i, (req, obj, rows) in enumerate(items):

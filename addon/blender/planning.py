@@ -176,7 +176,7 @@ def stage_lines(reqs, fps: float, obj, rows, first_start: int, progress=None, po
     """plan_lines (staged) up to placing the lines: the staging.Stager, whose ``done()`` gives the plans in
     order (``done(n)``: the first n; with a pool the rest are still being made in the workers meanwhile)."""
     from . import staging
-    stage = staging.Stager(fps, pool, slim, report)
+    stage = staging.Stager(fps, pool, slim, report, place_first=True)
     stage.analyse_ahead(reqs)
     next_start, spans = first_start, []
     for i, req in enumerate(reqs):

@@ -39,8 +39,10 @@ def _controls(req) -> dict:
 class Ahead:
     """The worker chunks of plain-text lines, analysed ahead of their placing (blender/jobs.py ``extents``); one
     for a whole run, so that the lines of later steps are analysed while this one is written (ui/job.py)."""
-    def __init__(self, pool, fps: float):
-        self.pool, self.fps = pool, fps
+    def __init__(self, pool, fps: float, place_first: bool = False):
+        # place_first (a batch, which places every line before it writes): the extents go before the plans;
+        # else (a run placing a step ahead) the plans of the lines placed go first
+        self.pool, self.fps, self.place_first = pool, fps, place_first
         self.where: dict[int, tuple] = {}   # id(request) → (token, index in its chunk)
         self.chunks: dict[int, dict] = {}   # token → {"job": extents job, "left": lines to place, "lines": [...]}
         self.got: dict[int, list] = {}      # token → the extents job's result
@@ -52,7 +54,7 @@ class Ahead:
             chunk, token = plain[j:j + ANALYSE_EVERY], next(_TOKENS)
             job = self.pool.submit("blender.jobs:extents", token,
                                    [((r.text or "").strip(), r.rate, r.lexicon or "", _controls(r)) for r in chunk],
-                                   self.fps)
+                                   self.fps, urgent=self.place_first)
             self.chunks[token] = {"job": job, "left": len(chunk), "lines": []}
             for k, r in enumerate(chunk):
                 self.where[id(r)] = (token, k)
@@ -71,11 +73,12 @@ class Stager:
     others' keys made there while the next lines are placed here; the results are the same (the core's pure
     functions), taken in order. ``slim``: a face's plan keeps its animation without the per-channel keys once its
     curves are made (the writers read the curves; 10,000 lines held ~1 GB of key lists until the write)."""
-    def __init__(self, fps: float, pool=None, slim: bool = False, report: bool = False, ahead: Ahead | None = None):
+    def __init__(self, fps: float, pool=None, slim: bool = False, report: bool = False, ahead: Ahead | None = None,
+                 place_first: bool = False):
         self.fps, self.out, self.pending, self.late, self.slim = fps, [], [], {}, slim
         self.report = report   # each line's report lines made with its keys (Plan.report: the batch prints them)
         self.pool, self.jobs = pool, []
-        self.ahead = ahead if ahead is not None or pool is None else Ahead(pool, fps)
+        self.ahead = ahead if ahead is not None or pool is None else Ahead(pool, fps, place_first)
         self.mine: set[int] = set()          # tokens of the chunks this Stager placed lines of
         self.planned: list[tuple] = []       # (plan_chunk job, [(position, request)])
         self.taken = 0                       # plans given by done(upto) so far
@@ -139,7 +142,7 @@ class Stager:
             seed = life_mod.life_seed(obj, req) if obj.type == "MESH" and life_mod.wants_life(obj, req) else None
             items.append((k, req.start_frame, _controls(req), bool(req.strength), line.frames_for(rows), face, seed))
         job = self.pool.submit("blender.jobs:plan_chunk", token, items, self.fps, faces, self.report,
-                               ch["left"] <= 0, after=ch["job"], urgent=True)
+                               ch["left"] <= 0, after=ch["job"], urgent=not self.ahead.place_first)
         self.planned.append((job, [(pos, req) for pos, _, req, _, _ in ch["lines"]]))
         ch["lines"] = []
         if ch["left"] <= 0:
