@@ -88,8 +88,8 @@ class Pool:
 
     Each worker has its own queue: ``submit(..., after=job)`` sends a job to the worker that ran (or will run)
     ``job``, which may have kept state for it (blender/jobs.py keeps a chunk's analyses between its two jobs);
-    other jobs go to the worker with the fewest queued. ``urgent`` jobs are taken before the others queued, ``later``
-    ones after them (each kind in the order sent)."""
+    other jobs go to the worker with the fewest queued. ``urgent`` jobs are taken before the others queued
+    (each kind in the order sent)."""
 
     def __init__(self, procs):
         self.procs = procs
@@ -144,8 +144,7 @@ class Pool:
                 self.queued[k] -= 1
                 self.cond.notify_all()
 
-    def submit(self, target: str, *args, after: int | None = None, urgent: bool = False, later: bool = False,
-               **kwargs) -> int:
+    def submit(self, target: str, *args, after: int | None = None, urgent: bool = False, **kwargs) -> int:
         """Queue ``target`` ("module:function" under the package, e.g. "core.coart:finish_many")."""
         with self.cond:
             job_id = self.next_id
@@ -154,7 +153,7 @@ class Pool:
                                                                     key=self.queued.__getitem__)
             self.worker_of[job_id] = k
             self.queued[k] += 1
-        self.queues[k].put((0 if urgent else 2 if later else 1, job_id, (job_id, target, args, kwargs)))
+        self.queues[k].put((0 if urgent else 1, job_id, (job_id, target, args, kwargs)))
         return job_id
 
     def ready(self, job_id: int) -> bool:
