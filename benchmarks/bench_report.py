@@ -37,19 +37,22 @@ def make(n: int) -> list[tuple[dict, dict]]:
     return out
 
 
-def cpu_ms(fn, data) -> float:
-    t0 = time.process_time()
-    for an, a in data:
-        fn(an, a)
-    return (time.process_time() - t0) / len(data) * 1000
-
-
-def cpu_ms_many(fn, data, chunk=128) -> float:
-    t0 = time.process_time()
-    for i in range(0, len(data), chunk):
-        part = data[i:i + chunk]
-        fn([an for an, _ in part], [a for _, a in part])
-    return (time.process_time() - t0) / len(data) * 1000
+def timed_rounds(methods: dict, data: list, rounds: int, chunk: int = 128) -> dict:
+    """Best round's CPU ms per line of each method (fn(animations, analyses) on a chunk of lines). Within a
+    round the methods take turns chunk by chunk, so a change in the machine's load hits them alike."""
+    best = {k: float("inf") for k in methods}
+    parts = [data[i:i + chunk] for i in range(0, len(data), chunk)]
+    for _ in range(rounds):
+        total = dict.fromkeys(methods, 0.0)
+        for part in parts:
+            ans, analyses = [an for an, _ in part], [a for _, a in part]
+            for k, fn in methods.items():
+                t0 = time.process_time()
+                fn(ans, analyses)
+                total[k] += time.process_time() - t0
+        for k in methods:
+            best[k] = min(best[k], total[k] / len(data) * 1000)
+    return best
 
 
 def main() -> None:
@@ -66,15 +69,12 @@ def main() -> None:
     for rep, (an, a) in zip(many, data):
         ref.assert_exact(rep, ref.report(an, a))
     print("report_many of all of them: every report exactly the reference's")
-    lines_one = lambda an, a: problems.report_lines(a, an)  # noqa: E731
-    lines_many = lambda ans, analyses: problems.report_lines_many(analyses, ans)  # noqa: E731
-    best = {k: float("inf") for k in ("old", "new", "many", "lines", "lines_many")}
-    for _ in range(args.rounds):
-        best["old"] = min(best["old"], cpu_ms(ref.report, data))
-        best["new"] = min(best["new"], cpu_ms(report, data))
-        best["many"] = min(best["many"], cpu_ms_many(report_many, data))
-        best["lines"] = min(best["lines"], cpu_ms(lines_one, data))
-        best["lines_many"] = min(best["lines_many"], cpu_ms_many(lines_many, data))
+    def each(fn):
+        return lambda ans, analyses: [fn(an, a) for an, a in zip(ans, analyses)]
+    best = timed_rounds({"old": each(ref.report), "new": each(report), "many": report_many,
+                         "lines": each(lambda an, a: problems.report_lines(a, an)),
+                         "lines_many": lambda ans, analyses: problems.report_lines_many(analyses, ans)},
+                        data, args.rounds)
     old = best["old"]
     print(f"CPU ms per line (best of {args.rounds} rounds, same process, shared machine: read the ratios):")
     print(f"  report, old (da92567, tests/core/report_reference.py): {old:7.3f}")

@@ -72,6 +72,10 @@ def _rest_rule(animation, analysis, c, fps, start_frame):
                                                           for x, y in longs), c)
 
 
+def _numpy_width(hold: tuple | None) -> tuple | None:
+    return (np.float64(hold[0]),) + hold[1:] if hold and isinstance(hold[0], float) else hold
+
+
 def _head(animation) -> tuple[float, float, Controls]:
     if not isinstance(animation, dict):
         raise LafalInputError("The animation must be a JSON object (the output of animate).")
@@ -152,6 +156,9 @@ def _report(animation: dict, analysis: dict | None, fps: float, start_frame: flo
     events, d_events = _moments(flickers), _moments(contacts_1f)
     shortest = min((h for h in holds if h[2] not in designed or h[0] >= FLICKER * min_hold_f), default=None)
     shortest_d = min(contacts_1f, default=None)
+    # widths come as Python floats (or ints); the report always rounded a float width as a numpy.float64, whose
+    # round() is not Python's (2.675 -> 2.68), so it still does
+    shortest, shortest_d = _numpy_width(shortest), _numpy_width(shortest_d)
     d = np.abs(np.diff(V, axis=0)) if len(V) > 1 else np.zeros((1, len(names)))
     fi, cj = np.unravel_index(int(np.argmax(d)), d.shape)
     rest = np.all(V <= 1e-3, axis=1)

@@ -196,9 +196,8 @@ def _widths(Y: np.ndarray, a: np.ndarray, k: np.ndarray, b: np.ndarray, base: np
 def holds_many(lines: list) -> list[list[tuple[float, str, int]]]:
     """For each (frames, values (n, C), swing): [(hold width in frames, channel, frame)] of the significant
     extrema of every channel, channel by channel in order. A channel none of whose values is ``swing`` from its
-    first has none (the zig-zag never gets a direction): skipped. A width is a numpy.float64, as the report
-    always had it (round() of a numpy float rounds differently), or an int when both its ends are whole
-    frames."""
+    first has none (the zig-zag never gets a direction): skipped. A width is a Python float (the report makes
+    the one it rounds a numpy.float64 again), or an int when both its ends are whole frames."""
     names = targets.channels()
     Ys, a, k, b, base, chan, frame0, per_line = [], [], [], [], [], [], [], []
     off = 0
@@ -229,7 +228,7 @@ def holds_many(lines: list) -> list[list[tuple[float, str, int]]]:
     width, whole = _widths(np.concatenate(Ys), a, k, b, np.array(base))
     at = (k + np.array(frame0)).tolist()
     span = (b - a).tolist()
-    every = [(sp if wh else w, name, f) for w, wh, sp, name, f in zip(width, whole.tolist(), span, chan, at)]
+    every = [(sp if wh else w, name, f) for w, wh, sp, name, f in zip(width.tolist(), whole.tolist(), span, chan, at)]
     out, o = [], 0
     for m in per_line:
         out.append(every[o:o + m])
