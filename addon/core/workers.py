@@ -213,6 +213,11 @@ def ping() -> bool:
     return True
 
 
+def pid() -> int:
+    """Which worker ran a job (tests)."""
+    return os.getpid()
+
+
 def analyze_texts(items) -> list[tuple]:
     """[(True, analysis) or (False, the exception)] for [(text, rate, lexicon path or "")]: a bad line's error
     is raised by the caller when it reaches that line, as if it had analysed it itself."""

@@ -66,3 +66,15 @@ def test_an_interpreter_that_hangs_gives_no_pool_in_time(monkeypatch, tmp_path):
 def test_a_blender_binary_as_the_interpreter_gives_no_pool(monkeypatch):
     monkeypatch.setattr(workers.sys, "executable", "/opt/blender/blender")
     assert workers.Pool.start(2) is None
+
+
+def test_a_job_sent_after_another_runs_on_that_jobs_worker():
+    pool = workers.Pool.start(2)
+    if pool is None:
+        pytest.skip("no worker process could be started here")
+    with pool:
+        firsts = [pool.submit("core.workers:pid") for _ in range(4)]
+        pids = [pool.result(j) for j in firsts]
+        assert len(set(pids)) == 2                      # spread over both workers
+        for j, p in zip(firsts, pids):
+            assert {pool.result(pool.submit("core.workers:pid", after=j, urgent=u)) for u in (False, True)} == {p}
