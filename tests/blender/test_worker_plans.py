@@ -111,3 +111,39 @@ def test_the_batch_with_workers_prints_and_writes_what_it_does_without(tmp_path,
     assert started[0] is None and started[1] is not None   # the second run had workers
     assert said[0] == said[1] and "report s19" in said[0]
     assert values[0].shape == values[1].shape and np.abs(values[0] - values[1]).max() == 0.0
+
+
+def _cast_values(n_workers, monkeypatch):
+    monkeypatch.setenv("LAFAL_WORKERS", n_workers)
+    bpy.ops.wm.read_homefile(use_empty=True)
+    faces = [make_test_face(name, keys=channel_names() + LIFE) for name in ("Siti", "Budi")]
+    s = bpy.context.scene.lafal
+    s.guide_voice = False
+    txt = bpy.data.texts.new("script")
+    txt.from_string("".join(f"{('Siti', 'Budi')[i % 3 == 0]}: {t}\n" for i, t in enumerate(TEXTS * 4)))
+    s.text_source, s.text_block, s.line_id, s.target = "TEXT", txt, "sc", faces[0]
+    assert bpy.ops.lafal.generate() == {"FINISHED"}
+    sc = bpy.context.scene
+    out = []
+    for f in range(sc.frame_start, sc.frame_end + 1):
+        sc.frame_set(f)
+        out.append([kb.value for o in faces for kb in o.data.shape_keys.key_blocks[1:]])
+    return np.array(out), [sorted(line.keys.line_ids(o.data.shape_keys)) for o in faces]
+
+
+def test_a_cast_written_in_parts_with_workers_is_the_cast_written_without(ui_registered, monkeypatch):
+    from addon.ui import job
+    monkeypatch.setattr(job, "WORKERS_FROM", 2)
+    monkeypatch.setattr(job, "SUB", 7)                 # parts of 7 lines, each placed while the last is written
+    monkeypatch.setattr(staging, "ANALYSE_EVERY", 5)   # chunks that straddle the parts
+    monkeypatch.setattr(packing.pages, "PACK_FROM", 2)
+    monkeypatch.setattr(packing.pages, "PAGE_LINES", 3)
+    placed, real = [], job.cast.place_cast
+    monkeypatch.setattr(job.cast, "place_cast", lambda *a, **k: placed.append(k.get("pool", a[4] if len(a) > 4 else None)) or real(*a, **k))
+    here, ids_here = _cast_values("0", monkeypatch)
+    assert placed and all(p is None for p in placed)   # no workers
+    placed.clear()
+    there, ids_there = _cast_values("2", monkeypatch)
+    assert len(placed) == 6 and all(p is not None for p in placed)   # 40 lines: 6 parts, 5 placed ahead
+    assert ids_here == ids_there and len(ids_here[0]) + len(ids_here[1]) == 40
+    assert here.shape == there.shape and np.abs(here - there).max() == 0.0
