@@ -203,12 +203,14 @@ def finish_mapped(pending, rows, limits, slim: bool = False, analyses=None) -> l
     blender/staging.py): nothing here needs bpy."""
     from ..core import coart
     out = []
-    for i, doc in enumerate(coart.finish_many(pending)):
+    docs = coart.finish_many(pending)
+    if analyses is not None:   # every line's report in one call (the same lines as report_lines one by one)
+        from ..core.exchange.problems import report_lines_many
+        reports = report_lines_many(analyses, docs)
+    else:
+        reports = [None] * len(docs)
+    for doc, report in zip(docs, reports):
         curves = key_curves(doc, rows, limits)
-        report = None
-        if analyses is not None:
-            from ..core.exchange.problems import report_lines
-            report = report_lines(analyses[i], doc)
         if slim:
             doc = {k: v for k, v in doc.items() if k not in ("channels", "frames")}
         out.append((doc, curves, report))
