@@ -16,7 +16,7 @@ from ..core import workers
 from ..core.gcpause import no_gc
 
 BATCH = 8   # lines per step: a step stays short enough for Esc to answer promptly
-WORKERS_FROM = 256   # a step of this many lines makes its keys and life in worker processes (core/workers.py)
+WORKERS_FROM = 256   # a run of this many lines to go plans them in worker processes (core/workers.py)
 STEP_S = 0.5         # a long script's timer steps grow to about this long (Esc still answers within ~STEP_S):
 STEP_MAX = 1024      # 8-line steps made 10,000 lines 1,250 steps, each planning and packing 8 lines alone
 SUB = 512            # with workers a step goes this many lines at a time: each made there while the last is written
@@ -78,7 +78,8 @@ class GenerateJob:
                 self.step_size = max(BATCH, min(STEP_MAX, int(n * STEP_S / took)))
             return over
         with no_gc():
-            if not self.tried_pool and len(self.items[self.pos:self.pos + n]) >= WORKERS_FROM:
+            # by the lines still to go, not this step's: a timer step stays short (Esc), ~0.5 s of lines
+            if not self.tried_pool and self.total - self.pos >= WORKERS_FROM:
                 self.tried_pool = True
                 self.pool = workers.Pool.start()   # None: one core, LAFAL_WORKERS=0, or no interpreter to start
                 if self.pool is not None:   # every plain line of the rest of the run analysed ahead

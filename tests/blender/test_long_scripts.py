@@ -102,3 +102,41 @@ def test_an_error_part_way_removes_what_the_run_wrote(script):
 def test_invoke_without_a_window_runs_at_once(script):
     assert bpy.ops.lafal.generate("INVOKE_DEFAULT") == {"FINISHED"}
     assert len(keys.line_ids(script.data.shape_keys)) == 20
+
+
+@pytest.fixture
+def with_workers(monkeypatch):
+    from addon.core import workers
+    monkeypatch.setattr(job_mod, "WORKERS_FROM", 2)
+    monkeypatch.setenv("LAFAL_WORKERS", "2")
+    probe = workers.Pool.start(1)
+    if probe is None:
+        pytest.skip("no worker process could be started here")
+    probe.close()
+
+
+def _key_values(obj):
+    sc = bpy.context.scene
+    out = []
+    for f in range(sc.frame_start, sc.frame_end + 1):
+        sc.frame_set(f)
+        out.append([kb.value for kb in obj.data.shape_keys.key_blocks[1:]])
+    return out
+
+
+def test_timer_steps_with_workers_write_what_they_write_without(script, with_workers, monkeypatch):
+    job, op, ctx, result = _run(script, ["TIMER"] * 10)
+    assert result == {"FINISHED"} and job.ahead is not None and job.pool is None   # it had workers, now closed
+    assert len(keys.line_ids(script.data.shape_keys)) == 20
+    got = _key_values(script)
+    assert bpy.ops.lafal.clear(all_lines=True) == {"FINISHED"}
+    monkeypatch.setenv("LAFAL_WORKERS", "0")
+    job, op, ctx, result = _run(script, ["TIMER"] * 10)
+    assert result == {"FINISHED"} and job.ahead is None
+    assert _key_values(script) == got
+
+
+def test_esc_with_workers_keeps_the_lines_done_so_far_and_stops_them(script, with_workers):
+    job, op, ctx, result = _run(script, ["TIMER", "MOUSEMOVE", "TIMER", "ESC"])
+    assert result == {"FINISHED"} and job.pool is None and job.next is None
+    assert keys.line_ids(script.data.shape_keys) == [f"L.{i}" for i in range(1, 17)]
