@@ -14,6 +14,7 @@ from addon.core.coart import animate, report as coart_report, strength
 from addon.core.coart.curve import evaluate, evaluate_frames, evaluate_many
 from addon.core.coart.report import report_many as coart_report_many, sample
 from addon.core.errors import LafalInputError
+from addon.core.phonemes import Viseme
 from addon.core.exchange import problems
 from tests.core import report_reference as ref
 from tests.helpers import ROOT
@@ -102,11 +103,32 @@ def test_degenerate_animations_give_exactly_the_reference():
             y = rng.choice([0.0, 0.05, 0.2, 0.9, -0.1], m) if trial % 3 else rng.uniform(-0.2, 1.2, m)
             chans[n] = _chan(zip(x, y))
         an = _hand(chans, fps=float(rng.choice([24, 25, 30, 8])),
-                   controls={"intensity": float(rng.choice([1.0, 0.3, 2.0])),
+                   controls={"intensity": float(rng.choice([1.0, 0.3, 2.0, 0.0])),
                              "min_hold": float(rng.choice([1 / 12, 0.0, 0.3]))},
                    phonemes=copy.deepcopy(base["phonemes"]), pauses=copy.deepcopy(base.get("pauses", [])))
         _both(an)
         _both(an, a)
+
+
+def test_huge_frame_numbers_and_odd_phonemes_give_exactly_the_reference():
+    far = 1e16   # frame numbers no longer exact in float64: sampled channel by channel, as before
+    an = _hand({"AU25_LipsPart": _chan([(far, 0.0), (far + 4, 0.9), (far + 8, 0.1), (far + 12, 0.7)]),
+                "AU26_JawDrop": _chan([(far + 2, 0.3)])})
+    _both(an)
+    assert coart_report_many([an, an])[1] == ref.report(an)
+    bilabial = int(Viseme.BILABIAL)
+    for sym in (["p"], "zz", "p"):
+        an = _hand({"AU25_LipsPart": _chan([(1, 0.0), (5, 1.0)]), "AU24_LipPressor": _chan([(1, 0.0), (5, 1.0)])},
+                   phonemes=[{"symbol": sym, "viseme": bilabial, "start_frame": 1, "end_frame": 3},
+                             {"symbol": "a", "viseme": 1, "start_frame": 3, "end_frame": 6}])
+        try:
+            want = ref.report(an)
+        except Exception as e:       # the same exception, the same message
+            with pytest.raises(type(e)) as got:
+                coart_report(an)
+            assert str(got.value) == str(e)
+        else:
+            ref.assert_exact(coart_report(an), want)
 
 
 def test_all_channels_sampled_at_once_equal_each_curve_bit_for_bit():
@@ -200,6 +222,9 @@ def _animations():
         fps, ctl = FPS[k % len(FPS)], CONTROLS[(k // 2) % len(CONTROLS)]
         an = animate(a, fps=fps, start_frame=(1, 100, -37, 0)[k % 4], frames="none", **ctl)
         out.append((an, a if k % 2 else None))
+    out.append((_hand({"AU25_LipsPart": _chan([(4, 0.5)]), "AU26_JawDrop": _chan([(4, 0.2)])}), None))  # 1 frame
+    out.append((_hand({"AU25_LipsPart": _chan([(1, 0.0), (3, 0.9), (5, 0.0), (7, 0.8), (9, 0.1)])},
+                      controls={"intensity": 0.0}), None))                        # swing 0: every wiggle counts
     one = copy.deepcopy(out[0][0])
     one["channels"] = {n: kl[:1] for n, kl in one["channels"].items()}
     out.insert(5, (one, None))

@@ -21,7 +21,7 @@ import numpy as np
 from ..errors import LafalInputError
 from ..phonemes import Viseme
 from . import constraints, contacts, hold, segments, targets, timings
-from .report_curves import holds_many, sample, sample_many  # noqa: F401  (sample: tests import it from here)
+from .report_curves import holds_block, sample, sample_block, sample_many, stacked  # noqa: F401  (sample: tests import it)
 from .controls import Controls, make_controls
 from .tuning import FRAME_TOUCH
 
@@ -108,14 +108,32 @@ def report_many(animations, analyses=None) -> list[dict]:
 
 
 def _reports(animations: list, analyses: list) -> list[dict]:
+    if not animations:
+        return []
     heads = [_head(an) for an in animations]
-    sampled = sample_many(animations)
-    holds = holds_many([(frames, V, SWING * c.intensity) for (frames, V), (_, _, c) in zip(sampled, heads)])
-    return [_report(an, a, *h, *fv, hl) for an, a, h, fv, hl in zip(animations, analyses, heads, sampled, holds)]
+    swings = [SWING * c.intensity for _, _, c in heads]
+    block = sample_block(animations)
+    if block is None:    # frame numbers too large to be exact in float64: sampled line by line
+        block = stacked(sample_many(animations))
+    holds = holds_block(block, swings)
+    rl = constraints.rules()
+    closed: dict = {}   # (symbol, class, controls) -> per row of the block: do the class's rules hold?
+
+    def closure(sym, vis, c, s, n) -> list[bool]:
+        """On all the lines at once: elementwise the same comparisons as on a phoneme's own frames."""
+        ok = closed.get((sym, vis, c))
+        if ok is None:
+            tgt = targets.scale(targets.phoneme_target(sym), c)
+            ok = closed[sym, vis, c] = constraints.satisfied(block.values, tgt, rl[vis].rules, TOL).tolist()
+        return ok[s:s + n]
+
+    return [_report(an, a, *h, *fv, hl, rl, lambda sym, vis, c, _s=s, _n=n: closure(sym, vis, c, _s, _n))
+            for an, a, h, fv, hl, s, n in zip(animations, analyses, heads, block.lines(), holds,
+                                             block.starts.tolist(), block.counts.tolist())]
 
 
 def _report(animation: dict, analysis: dict | None, fps: float, start_frame: float, c: Controls,
-            frames: np.ndarray, V: np.ndarray, holds: list) -> dict:
+            frames: np.ndarray, V: np.ndarray, holds: list, rl: dict, closure) -> dict:
     names = targets.channels()
     if analysis is not None:
         ph = [SoundFrames(p.symbol, p.viseme, start_frame + p.start * fps, start_frame + p.end * fps)
@@ -123,18 +141,16 @@ def _report(animation: dict, analysis: dict | None, fps: float, start_frame: flo
     else:
         ph = [SoundFrames(p["symbol"], int(p["viseme"]), float(p["start_frame"]), float(p["end_frame"]))
               for p in animation.get("phonemes", [])]
-    rl = constraints.rules()
     counts = {k: [0, 0] for k in rl}
     leads, misses = [], []
-    closed = {}   # (symbol, class) -> per frame: do the class's rules hold for the symbol's target?
+    closed = {}   # (symbol, class) -> per frame of the line: do the class's rules hold for the symbol's target?
     f0, f1 = int(frames[0]), int(frames[-1])
     for sym, vis, s_f, e_f in ph:
         if vis not in rl:
             continue
         ok = closed.get((sym, vis))
-        if ok is None:   # on all frames at once: elementwise the same comparisons as on a phoneme's own frames
-            tgt = targets.scale(targets.phoneme_target(sym), c)
-            ok = closed[sym, vis] = constraints.satisfied(V, tgt, rl[vis].rules, TOL).tolist()
+        if ok is None:
+            ok = closed[sym, vis] = closure(sym, vis, c)
         counts[vis][0] += 1
         hit = next((f - f0 for f in constraints.candidate_frames(s_f, e_f) if f0 <= f <= f1 and ok[f - f0]), None)
         if hit is not None:

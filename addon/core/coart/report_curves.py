@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from itertools import chain
+from typing import NamedTuple
 
 import numpy as np
 
@@ -76,59 +77,91 @@ def _line_keys(animation: dict) -> tuple:
     return got
 
 
-def sample_many(animations: list) -> list[tuple[np.ndarray, np.ndarray]]:
-    """[(frames, values (n, C))] of each animation: its channels at the integer frames of its range (each value
-    bit for bit what keys.evaluate gives the channel alone). Raises what sampling them one by one would raise
+class Block(NamedTuple):
+    """Many lines sampled into one array: line l is rows starts[l] : starts[l] + counts[l]."""
+    frames: np.ndarray     # (rows,) int: each row's frame
+    values: np.ndarray     # (rows, C)
+    starts: np.ndarray
+    counts: np.ndarray
+
+    def lines(self) -> list[tuple[np.ndarray, np.ndarray]]:
+        return [(self.frames[s:s + n], self.values[s:s + n])
+                for s, n in zip(self.starts.tolist(), self.counts.tolist())]
+
+
+def _one_by_one(animation: dict):
+    """sample() as the report always did it, channel by channel (for frame numbers too large to be exact)."""
+    names = targets.channels()
+    arr, start, sizes = _line_keys(animation)
+    frames = np.arange(math.floor(arr[start, 0].min()), math.ceil(arr[start + sizes - 1, 0].max()) + 1)
+    values = np.zeros((len(frames), len(names)))
+    where = {name: k for k, name in enumerate(animation["channels"])}
+    for j, name in enumerate(names):
+        k = where.get(name)
+        if k is not None:
+            kx, ky = arr[start[k]:start[k] + sizes[k]].T
+            values[:, j] = curve.evaluate(kx, ky, frames, "bezier")
+    return frames, values
+
+
+def sample_block(animations: list) -> Block | None:
+    """The channels of all the lines at the integer frames of each line's range, in one Block (each value bit
+    for bit what keys.evaluate gives the channel alone); None when a line's frame numbers are too large to be
+    exact in float64 (sample_many then samples line by line). Raises what sampling them one by one would raise
     first."""
     names = targets.channels()
     got = _all_keys([an.get("channels") if isinstance(an, dict) else None for an in animations])
     if got is None:   # something to complain about (or an odd form): line by line, in order
-        lines = [_line_keys(an) for an in animations]
-        arr = np.concatenate([ln[0] for ln in lines])
-        shift = np.cumsum([0] + [len(ln[0]) for ln in lines[:-1]])
-        start = np.concatenate([ln[1] + s for ln, s in zip(lines, shift)])
-        sizes = np.concatenate([ln[2] for ln in lines])
+        keyed = [_line_keys(an) for an in animations]
+        arr = np.concatenate([ln[0] for ln in keyed])
+        shift = np.cumsum([0] + [len(ln[0]) for ln in keyed[:-1]])
+        start = np.concatenate([ln[1] + s for ln, s in zip(keyed, shift)])
+        sizes = np.concatenate([ln[2] for ln in keyed])
     else:
         arr, start, sizes = got
-    out, rows, first, count, parts = [], [], [], [], []
-    c0 = 0
-    for an in animations:
-        chans = an["channels"]
-        c1 = c0 + len(chans)
-        st, sz = start[c0:c1], sizes[c0:c1]
-        frames = np.arange(math.floor(arr[st, 0].min()), math.ceil(arr[st + sz - 1, 0].max()) + 1)
-        values = np.zeros((len(frames), len(names)))
-        where = {name: c0 + k for k, name in enumerate(chans)}
-        cols = []
-        exact = max(abs(int(frames[0])), abs(int(frames[-1]))) < EXACT_FRAMES
+    nch = np.array([len(an["channels"]) for an in animations])
+    ch0 = np.concatenate(([0], np.cumsum(nch)[:-1]))
+    f0 = [math.floor(v) for v in np.minimum.reduceat(arr[start, 0], ch0).tolist()]
+    f1 = [math.ceil(v) for v in np.maximum.reduceat(arr[start + sizes - 1, 0], ch0).tolist()]
+    if max(max(map(abs, f0)), max(map(abs, f1))) >= EXACT_FRAMES:
+        return None
+    counts = np.array(f1) - np.array(f0) + 1
+    starts = np.concatenate(([0], np.cumsum(counts)[:-1]))
+    total, C = int(counts.sum()), len(names)
+    frames = np.repeat(np.array(f0) - starts, counts) + np.arange(total)
+    values = np.zeros((total, C))
+    rows, dest, first, count = [], [], [], []
+    for an, c0, s, n, lo in zip(animations, ch0.tolist(), starts.tolist(), counts.tolist(), f0):
+        where = {name: c0 + k for k, name in enumerate(an["channels"])}
         for j, name in enumerate(names):
             k = where.get(name)
             if k is None:
                 continue
             if sizes[k] == 1:
-                values[:, j] = arr[start[k], 1]
-            elif exact:
-                cols.append(j)
-                rows.append(k)
+                values[s:s + n, j] = arr[start[k], 1]
             else:
-                kx, ky = arr[start[k]:start[k] + sizes[k]].T
-                values[:, j] = curve.evaluate(kx, ky, frames, "bezier")
-        first += [int(frames[0])] * len(cols)
-        count += [len(frames)] * len(cols)
-        parts.append((values, cols))
-        out.append((frames, values))
-        c0 = c1
+                rows.append(k)
+                dest.append(s * C + j)
+                first.append(lo)
+                count.append(n)
     if rows:
-        st, sz = start[rows], sizes[rows]
+        st, sz, count = start[rows], sizes[rows], np.array(count)
         idx = np.repeat(st - np.concatenate(([0], np.cumsum(sz)[:-1])), sz) + np.arange(sz.sum())
-        flat = curve.evaluate_frames(arr[idx, 0], arr[idx, 1], sz, np.array(first), np.array(count))
-        o = 0
-        for values, cols in parts:
-            if cols:
-                n = len(values)
-                values[:, cols] = flat[o:o + n * len(cols)].reshape(len(cols), n).T
-                o += n * len(cols)
-    return out
+        flat = curve.evaluate_frames(arr[idx, 0], arr[idx, 1], sz, np.array(first), count)
+        # curve c's samples go down its column: flat index (row) * C + column
+        pos = np.arange(len(flat)) - np.repeat(np.concatenate(([0], np.cumsum(count)[:-1])), count)
+        values.reshape(-1)[np.repeat(np.array(dest), count) + pos * C] = flat
+    return Block(frames, values, starts, counts)
+
+
+def sample_many(animations: list) -> list[tuple[np.ndarray, np.ndarray]]:
+    """[(frames, values (n, C))] of each animation: its channels at the integer frames of its range (each value
+    bit for bit what keys.evaluate gives the channel alone). Raises what sampling them one by one would raise
+    first."""
+    if not animations:
+        return []
+    block = sample_block(animations)
+    return block.lines() if block is not None else [_one_by_one(an) for an in animations]
 
 
 def sample(animation: dict):
@@ -193,39 +226,44 @@ def _widths(Y: np.ndarray, a: np.ndarray, k: np.ndarray, b: np.ndarray, base: np
     return fr - fl, (left == a) & (right == b)
 
 
-def holds_many(lines: list) -> list[list[tuple[float, str, int]]]:
-    """For each (frames, values (n, C), swing): [(hold width in frames, channel, frame)] of the significant
-    extrema of every channel, channel by channel in order. A channel none of whose values is ``swing`` from its
-    first has none (the zig-zag never gets a direction): skipped. A width is a Python float (the report makes
-    the one it rounds a numpy.float64 again), or an int when both its ends are whole frames."""
+def holds_block(block: Block, swings: list[float]) -> list[list[tuple[float, str, int]]]:
+    """For each line of ``block`` (its zig-zag hysteresis in ``swings``): [(hold width in frames, channel,
+    frame)] of the significant extrema of every channel, channel by channel in order. A channel none of whose
+    values (after the first) is ``swing`` from its first has none (the zig-zag never gets a direction): skipped.
+    A width is a Python float (the report makes the one it rounds a numpy.float64 again), or an int when both
+    its ends are whole frames."""
     names = targets.channels()
-    Ys, a, k, b, base, chan, frame0, per_line = [], [], [], [], [], [], [], []
-    off = 0
-    for frames, V, swing in lines:
+    V, starts, counts = block.values, block.starts, block.counts
+    total = len(V)
+    if not len(counts):
+        return []
+    # per line and channel the first row at least swing from the line's first row (elementwise as line by line)
+    away = np.abs(V - np.repeat(V[starts], counts, axis=0)) >= np.repeat(np.asarray(swings, float), counts)[:, None]
+    away[starts] = False
+    row = np.arange(total) - np.repeat(starts, counts)
+    first = np.minimum.reduceat(np.where(away, row[:, None], total), starts, axis=0)
+    cols = V.T.tolist()
+    a, k, b, base, chan, frame0, per_line = [], [], [], [], [], [], []
+    f_start = block.frames[starts].tolist() if total else []
+    for s, n, swing, fl, f_s in zip(starts.tolist(), counts.tolist(), swings, first.tolist(), f_start):
         before = len(k)
-        if len(V) >= 2:
-            n = len(V)
-            away = np.abs(V[1:] - V[0]) >= swing
-            first = away.argmax(axis=0) + 1
-            live = np.flatnonzero(away.any(axis=0)).tolist()
-            cols = V[:, live].T
-            Ys.append(cols.ravel())
-            for c, (j, y) in enumerate(zip(live, cols.tolist())):
-                piv = _pivots(y, swing, int(first[j]))
-                if len(piv) >= 3:
-                    b0, m = off + c * n, len(piv) - 2
-                    a += [b0 + p for p in piv[:-2]]
-                    k += [b0 + p for p in piv[1:-1]]
-                    b += [b0 + p for p in piv[2:]]
-                    base += [b0] * m
-                    chan += [names[j]] * m
-                    frame0 += [int(frames[0]) - b0] * m
-            off += len(live) * n
+        for j, fj in enumerate(fl):
+            if fj >= total:
+                continue
+            piv = _pivots(cols[j][s:s + n], swing, fj)
+            if len(piv) >= 3:
+                b0, m = j * total + s, len(piv) - 2
+                a += [b0 + p for p in piv[:-2]]
+                k += [b0 + p for p in piv[1:-1]]
+                b += [b0 + p for p in piv[2:]]
+                base += [b0] * m
+                chan += [names[j]] * m
+                frame0 += [f_s - b0] * m
         per_line.append(len(k) - before)
     if not k:
-        return [[] for _ in lines]
+        return [[] for _ in per_line]
     a, k, b = np.array(a), np.array(k), np.array(b)
-    width, whole = _widths(np.concatenate(Ys), a, k, b, np.array(base))
+    width, whole = _widths(V.T.ravel(), a, k, b, np.array(base))
     at = (k + np.array(frame0)).tolist()
     span = (b - a).tolist()
     every = [(sp if wh else w, name, f) for w, wh, sp, name, f in zip(width.tolist(), whole.tolist(), span, chan, at)]
@@ -234,6 +272,20 @@ def holds_many(lines: list) -> list[list[tuple[float, str, int]]]:
         out.append(every[o:o + m])
         o += m
     return out
+
+
+def stacked(lines: list) -> Block:
+    """The Block of lines given as [(frames (consecutive ints), values (n, C))]."""
+    counts = np.array([len(V) for _, V in lines], dtype=np.int64)
+    return Block(np.concatenate([np.asarray(f) for f, _ in lines]), np.concatenate([V for _, V in lines]),
+                 np.concatenate(([0], np.cumsum(counts)[:-1])).astype(np.int64), counts)
+
+
+def holds_many(lines: list) -> list[list[tuple[float, str, int]]]:
+    """holds_block of lines given as [(frames (consecutive ints), values (n, C), swing)]."""
+    if not lines:
+        return []
+    return holds_block(stacked([(f, V) for f, V, _ in lines]), [sw for _, _, sw in lines])
 
 
 def channel_holds(V: np.ndarray, names, frames: np.ndarray, swing: float) -> list[tuple[float, str, int]]:
