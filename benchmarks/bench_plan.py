@@ -276,10 +276,11 @@ BASE_PARTS = "da92567"   # the commit before session 5's per-line work in the co
 
 def parts_round(n: int, tmp: str, chunk: int = 128, life_every: int = 256, rounds: int = 2) -> int:
     """CPU ms per line of each item of the add-on's planning of ``n`` distinct lines, BASE_PARTS and now taking
-    turns in one process (best of ``rounds``): analyze; strength.begin_with (the operator) and coart.begin (the
-    batch), each line starting after the previous one's last key; coart.finish_many of ``chunk`` lines at a time
-    (blender/mapping.finish_mapped's chunks); life.life_many of ``life_every`` lines (blender/packing.LIFE_EVERY).
-    Every dict is checked to be the same as the base's (json.dumps: same keys, order and float reprs)."""
+    turns ``life_every`` lines at a time (the order swapped every turn, ``rounds`` passes over the lines, the
+    times summed): analyze; strength.begin_with (the operator) and coart.begin (the batch), each line starting
+    after the previous one's last key; coart.finish_many of ``chunk`` lines at a time (blender/mapping.
+    finish_mapped's chunks); life.life_many of ``life_every`` lines (blender/packing.LIFE_EVERY). Every dict is
+    checked to be the same as the base's (json.dumps: same keys, order and float reprs)."""
     from addon.core import life as cur_life
     from addon.core.coart import strength as cur_strength
     from addon.core.gcpause import no_gc
@@ -289,54 +290,58 @@ def parts_round(n: int, tmp: str, chunk: int = 128, life_every: int = 256, round
             "now": (cur_analyze, cur_coart, cur_strength, cur_life)}
     lines = distinct_lines(n)
     cpu: dict = {}
-    docs: dict = {}
+    same = True
+    paths = {"begin_with (strength)": lambda st, co, x, s: st.begin_with(x, fps=24, start_frame=s, frames="none"),
+             "coart.begin (no strength)": lambda st, co, x, s: co.begin(x, 24, s, "none")}
 
     def timed(key, fn):
         with no_gc():   # as the core's own calls: the turns differ in the garbage they leave, not in the work
             c0 = time.process_time()
             out = fn()
             t = time.process_time() - c0
-        cpu[key] = min(cpu.get(key, float("inf")), t)
+        cpu[key] = cpu.get(key, 0.0) + t
         return out
 
-    for r in range(rounds):
-        for who in ("base", "now") if r % 2 == 0 else ("now", "base"):
-            an, co, st, li = mods[who]
-            a = timed((who, "analyze"), lambda: [an.analyze(t) for t in lines])
-            for path, beg in (("begin_with (strength)", lambda x, s: st.begin_with(x, fps=24, start_frame=s,
-                                                                                   frames="none")),
-                              ("coart.begin (no strength)", lambda x, s: co.begin(x, 24, s, "none"))):
-                def begin_all():
-                    out, s = [], 1
-                    for x in a:
-                        out.append(beg(x, s))
-                        s = int(out[-1].last_frame) + 12
-                    return out
-                pend = timed((who, path), begin_all)
-                done = timed((who, f"finish_many x{chunk} after {path.split()[0]}"),
-                             lambda: [d for k in range(0, n, chunk) for d in co.finish_many(pend[k:k + chunk])])
-                docs[(who, path)] = [json.dumps(d) for d in done]
-            starts = [1 + 100 * i for i in range(n)]
-            lv = timed((who, f"life_many x{life_every}"),
-                       lambda: [d for k in range(0, n, life_every) for d in li.life_many(
-                           a[k:k + life_every], fps=24.0, start_frames=starts[k:k + life_every], seeds=0)])
-            docs[(who, "life")] = [json.dumps(d) for d in lv]
-            docs[(who, "analyze")] = [json.dumps(x) for x in a]
-    bad = [k for (who, k) in docs if who == "now" and docs[("now", k)] != docs[("base", k)]]
-    if bad:
-        print(f"OUTPUT DIFFERS from {BASE_PARTS}: {', '.join(bad)}")
+    def turn(who, part, start):
+        an, co, st, li = mods[who]
+        docs = []
+        a = timed((who, "analyze"), lambda: [an.analyze(t) for t in part])
+        for path, beg in paths.items():
+            def begin_all():
+                out, s = [], start
+                for x in a:
+                    out.append(beg(st, co, x, s))
+                    s = int(out[-1].last_frame) + 12
+                return out
+            pend = timed((who, path), begin_all)
+            docs += timed((who, f"finish_many x{chunk} after {path.split()[0]}"),
+                          lambda: [d for k in range(0, len(pend), chunk) for d in co.finish_many(pend[k:k + chunk])])
+        starts = [start + 100 * i for i in range(len(part))]
+        docs += timed((who, f"life_many x{life_every}"),
+                      lambda: li.life_many(a, fps=24.0, start_frames=starts, seeds=0))
+        return [json.dumps(d) for d in a + docs]
+
+    k = 0
+    for _ in range(rounds):
+        for j in range(0, n, life_every):
+            part = lines[j:j + life_every]
+            got = {who: turn(who, part, 1 + 10 * j) for who in (("base", "now") if k % 2 == 0 else ("now", "base"))}
+            same = same and got["base"] == got["now"]
+            k += 1
+    if not same:
+        print(f"OUTPUT DIFFERS from {BASE_PARTS}")
         return 1
     print(f"{n} distinct lines (script_lines.distinct_lines), fps 24, frames='none': every dict identical to "
           f"{BASE_PARTS} (analysis, both paths' animations, life)")
-    print(f"CPU ms per line, best of {rounds} rounds, base {BASE_PARTS} and now taking turns in this process:")
-    tb = tn = 0.0
+    print(f"CPU ms per line ({rounds} passes; base {BASE_PARTS} and now taking turns {life_every} lines at a time "
+          f"in this process):")
+    per = {key: t / (n * rounds) * 1e3 for key, t in cpu.items()}
     for key in [k for w, k in cpu if w == "now"]:
-        b, o = cpu[("base", key)] / n * 1e3, cpu[("now", key)] / n * 1e3
+        b, o = per[("base", key)], per[("now", key)]
         print(f"  {key:44s} base {b:6.3f}   now {o:6.3f}   x{b / o:.2f}")
-    for path in ("begin_with (strength)", "coart.begin (no strength)"):
+    for path in paths:
         keys_ = ["analyze", path, f"finish_many x{chunk} after {path.split()[0]}", f"life_many x{life_every}"]
-        tb = sum(cpu[("base", k)] for k in keys_) / n * 1e3
-        tn = sum(cpu[("now", k)] for k in keys_) / n * 1e3
+        tb, tn = (sum(per[(w, k)] for k in keys_) for w in ("base", "now"))
         print(f"  all of a line, {path:29s} base {tb:6.3f}   now {tn:6.3f}   x{tb / tn:.2f}")
     return 0
 

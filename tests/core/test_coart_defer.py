@@ -64,9 +64,9 @@ def test_frame_weights_are_not_deferred():
 def test_constraints_of_many_lines_at_once_equal_one_line_at_a_time(stack, controls, monkeypatch):
     import numpy as np
 
-    from addon.core.coart import animation, constraints, dominance
+    from addon.core.coart import animation, constraints, dominance, manyconstraints
     if stack is not None:
-        monkeypatch.setattr(constraints, "STACK", stack)
+        monkeypatch.setattr(manyconstraints, "STACK", stack)
     c = coart.make_controls(**controls)
     scaled = animation._target_of(c)
     lines = []
@@ -78,7 +78,12 @@ def test_constraints_of_many_lines_at_once_equal_one_line_at_a_time(stack, contr
     one = [(v.copy(), w.copy()) for v, w, *_ in lines]
     want = [constraints.apply(v, w, ctx=ctx, timed=timed, plan=plan, controls=c, target_of=scaled)
             for (v, w), (_, _, ctx, timed, plan) in zip(one, lines)]
+    # with class weights (line by line), and without (the lines' rows stacked: coart/manyconstraints.py)
+    plain = [(v.copy(), None, *rest) for v, _, *rest in lines]
     got = constraints.apply_many(lines, controls=c, target_of=scaled)
-    for (v1, w1), r1, (v2, w2, *_), r2 in zip(one, want, lines, got):
-        assert v1.tobytes() == v2.tobytes() and w1.tobytes() == w2.tobytes()
-        assert np.array_equal(r1.mandatory, r2.mandatory) and r1.closure_frames == r2.closure_frames
+    stacked = constraints.apply_many(plain, controls=c, target_of=scaled)
+    for (v1, w1), r1, (v2, w2, *_), r2, (v3, *_), r3 in zip(one, want, lines, got, plain, stacked):
+        assert v1.tobytes() == v2.tobytes() == v3.tobytes() and w1.tobytes() == w2.tobytes()
+        for r in (r2, r3):
+            assert r.mandatory.dtype == bool and np.array_equal(r1.mandatory, r.mandatory)
+            assert r1.closure_frames == r.closure_frames

@@ -233,8 +233,7 @@ def _later_passes(pending: list) -> None:
             timed, plan, ctx, _, gains = p.later
             if gains is not None:
                 values *= _frame_gains(gains, ctx, c)
-            cls_w = np.zeros((ctx.count, targets.N_CLASSES))   # not wanted (frames="none"): nothing reads them
-            lines.append((values, cls_w, ctx, timed, plan))
+            lines.append((values, None, ctx, timed, plan))   # no class weights: not wanted (frames="none")
         for p, (values, *_), fixed in zip(group, lines, constraints.apply_many(lines, controls=c, target_of=scaled)):
             p.values, p.mandatory, p.later = values, fixed.mandatory, None
 

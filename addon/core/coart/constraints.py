@@ -271,52 +271,7 @@ def _step_5(values, st: _State) -> None:
 
 def apply_many(lines, *, controls, target_of) -> list[Result]:
     """[apply(values, class_weights, ctx=ctx, timed=timed, plan=plan, ...) for (values, class_weights, ctx, timed,
-    plan) in lines], the same arrays and results: steps 1-3 and 5 line by line, the two hold filters and the clamp
-    (steps 4, 6, 7) over the lines' rows stacked (hold.Stacked; elementwise or within each line's own rows), for
-    the lines of one min-hold window of 2 frames or more and of 2 to hold.WHOLE frames; other lines as apply()."""
-    out: list = [None] * len(lines)
-    groups: dict[int, list] = {}
-    for i, (values, cls_w, ctx, timed, plan) in enumerate(lines):
-        w = hold.frames_for(controls.effective_min_hold, ctx.fps)
-        if w > 1 and 2 <= len(values) <= hold.WHOLE:
-            groups.setdefault(w, []).append(i)
-        else:
-            out[i] = apply(values, cls_w, ctx=ctx, timed=timed, plan=plan, controls=controls, target_of=target_of)
-    for w, lines_w in groups.items():
-        for group in _batches(lines_w, [len(lines[i][0]) for i in lines_w]):
-            _apply_stacked(lines, group, w, out, controls, target_of)
-    return out
-
-
-STACK = 1 << 15   # frames stacked at a time (bounds the filters' temporaries)
-
-
-def _batches(items: list, sizes: list) -> list[list]:
-    out, now, size = [], [], 0
-    for it, n in zip(items, sizes):
-        if now and size + n > STACK:
-            out.append(now)
-            now, size = [], 0
-        now.append(it)
-        size += n
-    return out + [now] if now else out
-
-
-def _apply_stacked(lines, group: list, w: int, out: list, controls, target_of) -> None:
-    vals = [lines[i][0] for i in group]
-    states = [_steps_1_3(lines[i][0], lines[i][1], ctx=lines[i][2], timed=lines[i][3], plan=lines[i][4],
-                         controls=controls, target_of=target_of) for i in group]
-    ns = [len(v) for v in vals]
-    bounds = np.cumsum([0] + ns).tolist()
-    stack = hold.Stacked(ns, w)
-    y = stack.closing(stack.opening(np.concatenate(vals)))          # step 4: hold.apply
-    for v, a, b, st in zip(vals, bounds, bounds[1:], states):
-        v[...] = y[a:b]
-        _step_5(v, st)
-    y = np.concatenate(vals)                                        # step 6: hold.settle
-    fixed = np.concatenate([st.mandatory | st.rest[:, None] for st in states])
-    np.copyto(y, stack.opening(stack.closing(y)), where=~fixed)
-    _clip(y, 0.0, controls.intensity, out=y)                      # step 7
-    for i, v, a, b, st in zip(group, vals, bounds, bounds[1:], states):
-        v[...] = y[a:b]
-        out[i] = Result(st.mandatory, st.closure_frames)
+    plan) in lines]: the same values (in place), mandatory masks and closure frames; lines without class weights
+    (None) have their steps run over their rows stacked (coart/manyconstraints.py)."""
+    from .manyconstraints import apply_many as many
+    return many(lines, controls=controls, target_of=target_of)

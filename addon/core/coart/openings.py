@@ -85,13 +85,25 @@ def open_vowels(values: np.ndarray, mandatory: np.ndarray, *, ctx: FrameContext,
                 target_of) -> HeldRows | None:
     """Pull the vowels' own frames of ``values`` to a visible opening and mark the pulled frames ``mandatory``
     (both in place, module doc). Returns the squeezed vowels' rows, or None when the clip has no vowel frame."""
+    spans = vowel_rows(ctx=ctx, sounds=sounds, closures=closures, vowels=vowels, window=window, target_of=target_of)
+    return None if spans is None else pull_open(values, mandatory, *spans, window)
+
+
+def vowel_rows(*, ctx: FrameContext, sounds, closures, vowels, window: int, target_of):
+    """What open_vowels pulls: (rows, the vowel span of each row, each span's frames, the goal (rows, C), least
+    AU25 and most AU24 per row), or None when the clip has no vowel frame."""
     vid, lo, hi = _widen(vowels, sounds, closures, ctx, window)
     if not len(vid):
         return None
     frame, owner = contacts.ranges(lo, hi)
     goal = _goals(sounds.symbols, vid, frame, owner, sounds, target_of)
     least_part, most_press = contacts.thresholds(goal, target_of)   # the visible opening (contacts.py)
-    rows = frame - ctx.first_frame
+    return frame - ctx.first_frame, owner, hi - lo + 1, goal, least_part, most_press
+
+
+def pull_open(values, mandatory, rows, owner, span, goal, least_part, most_press, window: int) -> HeldRows:
+    """open_vowels' pull on the rows of vowel_rows (also of many lines' rows stacked: constraints.apply_many;
+    every step is per row, or per span through ``owner``)."""
     now = values[rows]
     j25, j24 = contacts.J25, contacts.J24
     # how far toward the goal each frame must move for the lips to part enough / press little enough
@@ -101,8 +113,7 @@ def open_vowels(values: np.ndarray, mandatory: np.ndarray, *, ctx: FrameContext,
                      (now[:, j24] - most_press) / np.maximum(now[:, j24] - goal[:, j24], 1e-12), 0.0)
     amount = _clip(np.maximum(part, press), 0.0, 1.0)
     # a vowel with `window` visible frames (or all of them, if it has fewer) shows already: leave it as it is
-    span = hi - lo + 1
-    seen = np.bincount(owner, weights=(amount == 0), minlength=len(vid))
+    seen = np.bincount(owner, weights=(amount == 0), minlength=len(span))
     amount[(seen >= np.minimum(span, window))[owner]] = 0.0
     values[rows] = now + amount[:, None] * (goal - now)
     mandatory[rows[amount > 0]] = True
