@@ -84,6 +84,11 @@ def _plan_chunk(token: int, lines, fps: float, faces: dict, report: bool, last: 
     return pack_curves(out)
 
 
+def forget(token: int) -> None:
+    """The chunk's analyses are not wanted (its lines were planned in the main process)."""
+    _KEPT.pop(token, None)
+
+
 # A line's curves are 2 small arrays for each of its ~16 shape keys: pickled one by one they cost more to send
 # than all the rest of the line (0.45 ms a line); a chunk's curves go as two arrays and come back as views.
 def pack_curves(out: list) -> tuple:

@@ -141,9 +141,12 @@ class Stager:
                                packing.life_channels(obj) if obj.type == "MESH" else [])
             seed = life_mod.life_seed(obj, req) if obj.type == "MESH" and life_mod.wants_life(obj, req) else None
             items.append((k, req.start_frame, _controls(req), bool(req.strength), line.frames_for(rows), face, seed))
-        job = self.pool.submit("blender.jobs:plan_chunk", token, items, self.fps, faces, self.report,
-                               ch["left"] <= 0, after=ch["job"], urgent=not self.ahead.place_first)
-        self.planned.append((job, [(pos, req) for pos, _, req, _, _ in ch["lines"]]))
+        if items:
+            job = self.pool.submit("blender.jobs:plan_chunk", token, items, self.fps, faces, self.report,
+                                   ch["left"] <= 0, after=ch["job"], urgent=not self.ahead.place_first)
+            self.planned.append((job, [(pos, req) for pos, _, req, _, _ in ch["lines"]]))
+        elif ch["left"] <= 0:   # every line of the chunk was planned here: its worker forgets the analyses
+            self.pool.submit("blender.jobs:forget", token, after=ch["job"])
         ch["lines"] = []
         if ch["left"] <= 0:
             del self.ahead.chunks[token]

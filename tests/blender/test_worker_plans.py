@@ -147,3 +147,18 @@ def test_a_cast_written_in_parts_with_workers_is_the_cast_written_without(ui_reg
     assert len(placed) == 6 and all(p is not None for p in placed)   # 40 lines: 6 parts, 5 placed ahead
     assert ids_here == ids_there and len(ids_here[0]) + len(ids_here[1]) == 40
     assert here.shape == there.shape and np.abs(here - there).max() == 0.0
+
+
+def test_lines_planned_here_among_lines_made_in_workers(pool, monkeypatch):
+    """Lines with stored edits are planned whole here: a whole chunk of them, and some inside other chunks."""
+    monkeypatch.setattr(staging, "ANALYSE_EVERY", 7)
+    here_ids = {f"w{i}" for i in list(range(7, 14)) + [2, 20]}
+    obj, rows = _face()
+    want = line.plan_lines(_reqs(), 24.0, obj, rows, 1, staged=False)
+    monkeypatch.setattr(staging, "has_edits", lambda o, lid: lid in here_ids)
+    obj, rows = _face()
+    got = line.plan_lines(_reqs(), 24.0, obj, rows, 1, pool=pool)
+    assert [p.request.start_frame for p, _ in got] == [p.request.start_frame for p, _ in want]
+    for (a, _), (b, _) in zip(want, got):
+        assert json.dumps(a.animation, sort_keys=True) == json.dumps(b.animation, sort_keys=True)
+    assert pool.result(pool.submit("core.workers:ping")) is True   # the pool goes on
