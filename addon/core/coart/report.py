@@ -19,6 +19,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..errors import LafalInputError
+from ..gcpause import no_gc
 from ..phonemes import Viseme
 from . import constraints, contacts, hold, segments, targets, timings
 from .report_curves import holds_block, sample, sample_block, sample_many, stacked  # noqa: F401  (sample: tests import it)
@@ -88,7 +89,8 @@ def _head(animation) -> tuple[float, float, Controls]:
 
 
 def report(animation: dict, analysis: dict | None = None) -> dict:
-    return _reports([animation], [analysis])[0]
+    with no_gc():
+        return _reports([animation], [analysis])[0]
 
 
 def report_many(animations, analyses=None) -> list[dict]:
@@ -100,7 +102,8 @@ def report_many(animations, analyses=None) -> list[dict]:
     if len(analyses) != len(animations):
         raise LafalInputError(f"{len(animations)} animations but {len(analyses)} analyses.")
     try:
-        return _reports(animations, analyses)
+        with no_gc():   # its many small lists and tuples would start collections that walk the whole heap (~5 %)
+            return _reports(animations, analyses)
     except Exception:
         if len(animations) < 2:
             raise
