@@ -127,10 +127,11 @@ def evaluate_frames(KX: np.ndarray, KY: np.ndarray, sizes: np.ndarray, first: np
     evaluate gives.
     * Which interval frame f is in (evaluate's searchsorted: the keys <= f) is counted without a search: key <= f
       exactly when ceil(key) <= f.
-    * Only samples on a live interval (coefs: not constant) go through _interp's Newton steps: on a constant one
-      dy = m0 = m1 = 0, so Y1, Y2, Y3 are all (signed) zeros and ((Y3 u + Y2) u + Y1) u + y0 is the same for
-      every u in [0, 1] (u is never -0.0: it starts as max(r, 0.0) and only shrinks by subtraction), so it is
-      computed once per interval, at u = 0."""
+    * Only samples inside a live interval (coefs: not constant) go through _interp's Newton steps. On a constant
+      one dy = m0 = m1 = 0, so Y1, Y2, Y3 are all (signed) zeros and ((Y3 u + Y2) u + Y1) u + y0 is the same for
+      every u in [0, 1] (u is never -0.0: it starts as max(r, 0.0) and only shrinks by subtraction). On a frame
+      at an interval's first key r = +0.0 and the steps keep u = +0.0 (x(0) = 0 exactly, u -= (+-0) / dx).
+      Either way the value is the polynomial at u = +0.0, computed once per interval."""
     m = len(sizes)
     coef, start = _laid(KX, KY, sizes)
     curve_of = np.repeat(np.arange(m), sizes)
@@ -144,7 +145,7 @@ def evaluate_frames(KX: np.ndarray, KY: np.ndarray, sizes: np.ndarray, first: np
     below = run[s0 + pos] - (run[s0] - tally[s0])                       # keys <= the frame, in its own curve
     g = np.minimum(np.maximum(below - 1, 0), sizes[sample_of] - 2) + (start - np.arange(m))[sample_of]
     x = (first[sample_of] + pos).astype(float)
-    live = coef[10, g] != 0
+    live = (coef[10, g] != 0) & (x != coef[0, g])
     const = ((coef[9] * 0.0 + coef[8]) * 0.0 + coef[7]) * 0.0 + coef[2]
     out = const[g]
     out[live] = _interp(coef, g[live], x[live], "bezier")[0]

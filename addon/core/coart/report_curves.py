@@ -131,13 +131,14 @@ def sample_block(animations: list) -> Block | None:
     frames = np.repeat(np.array(f0) - starts, counts) + np.arange(total)
     values = np.zeros((total, C))
     rows, dest, first, count = [], [], [], []
+    one = (sizes == 1).tolist()
     for an, c0, s, n, lo in zip(animations, ch0.tolist(), starts.tolist(), counts.tolist(), f0):
         where = {name: c0 + k for k, name in enumerate(an["channels"])}
         for j, name in enumerate(names):
             k = where.get(name)
             if k is None:
                 continue
-            if sizes[k] == 1:
+            if one[k]:
                 values[s:s + n, j] = arr[start[k], 1]
             else:
                 rows.append(k)
