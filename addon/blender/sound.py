@@ -212,9 +212,11 @@ def on_save_pre(filepath: str) -> None:
 
 
 def default_audio_dir(package: str | None = None) -> str:
-    """Where the guide voice goes: beside the saved .blend, else the extension's user folder, else a temp folder.
+    """Where the guide voice goes: beside the saved .blend, else the extension's user folder, else (the add-on
+    run from its source, e.g. under the bpy module) the user's own cache folder.
 
-    Never the add-on's own folder (it is replaced on upgrade and may be read-only)."""
+    Never the add-on's own folder (it is replaced on upgrade and may be read-only), never a shared folder of a
+    predictable name (another user could plant links there: issue 9.4)."""
     if bpy.data.filepath:
         return os.path.join(os.path.dirname(bpy.path.abspath(bpy.data.filepath)), AUDIO_FOLDER)
     if package and package.startswith("bl_ext."):
@@ -223,5 +225,21 @@ def default_audio_dir(package: str | None = None) -> str:
             return bpy.utils.extension_path_user(base, path="audio", create=True)
         except (ValueError, OSError):
             pass
+    return user_cache_dir()
+
+
+def user_cache_dir() -> str:
+    """$XDG_CACHE_HOME/lafal/audio (~/.cache/…), only the user's (0700); a fresh private temp folder when the home
+    folder cannot be written."""
     import tempfile
-    return os.path.join(tempfile.gettempdir(), "lafal_audio")
+    home = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    path = os.path.join(home, "lafal", AUDIO_FOLDER)
+    try:
+        os.makedirs(path, mode=0o700, exist_ok=True)
+        st = os.lstat(path)
+        mine = getattr(os, "getuid", None) is None or st.st_uid == os.getuid()   # no uids on Windows
+        if os.path.isdir(path) and not os.path.islink(path) and mine and os.access(path, os.W_OK):
+            return path
+    except OSError:
+        pass
+    return tempfile.mkdtemp(prefix="lafal_audio_")

@@ -207,16 +207,17 @@ def request_for(rec: dict, controls: dict, markers: str = "", blend: str = "ADD"
 def rewrite(scene, obj, rec: dict, rows, controls: dict, markers: str = "", blend: str = "ADD",
             made_from: str | None = None, start_frame: int | None = None, new_sound: bool = False) -> dict:
     """Re-animate ``obj``'s line from the record's (edited) timings — no analysis, no aligning — and write it.
-    Everything that can fail does so before the scene is touched. Returns line.write's summary."""
+    Everything that can fail does so before the scene is touched, and the write is one run (all or nothing,
+    blender/transaction.py). Returns line.write's summary."""
     from ..core import validate
-    from . import line, scene as _scene
+    from . import line, scene as _scene, transaction
     validate.analysis(rec["analysis"], "line timings")     # a hand-edited Text: one sentence naming the field
     req = request_for(rec, controls, markers, blend, start_frame)
     path = rec.get("sound", "") if new_sound else current_sound(scene, obj, rec)
     p = line.plan_from(req, rec["analysis"], _scene.fps(scene), path, base=rec["base"],
                        edits=rec["edits"], made_from=made_from or rec.get("made_from", "") or "edited timings")
     curves = line.curves_for(obj, p, rows)
-    return line.write(scene, obj, p, rows, curves)
+    return transaction.write_lines(scene, [(obj, rows, p, curves)])[0]
 
 
 def current_sound(scene, obj, rec: dict) -> str:

@@ -28,6 +28,14 @@ def why(exc: BaseException) -> str:
     return (str(exc).strip().splitlines() or [type(exc).__name__])[-1]
 
 
+def failure(exc: BaseException) -> str:
+    """The sentence for an operator's error: Lafal's own as it is; Blender refusing a write (a locked datablock,
+    a full disk) as one sentence. The writes it guards are one run, so nothing was changed."""
+    if isinstance(exc, LafalError):
+        return str(exc)
+    return f"Lafal could not write the line ({why(exc)}); nothing was changed."
+
+
 class GenerateJob:
     def __init__(self, scene, items, fps: float, first_start: int):
         self.scene, self.items, self.fps = scene, items, fps

@@ -15,6 +15,7 @@ from ..blender import line, mapping, scene as scene_mod, timings_store
 from ..core import tables
 from ..core.errors import LafalError, LafalInputError
 from ..core.exchange import edits, files, formats
+from .job import failure
 
 LEVEL_ITEMS = [("word", "Word", "A whole word"), ("syllable", "Syllable", "One syllable"),
                ("phoneme", "Phoneme", "One sound")]
@@ -101,8 +102,8 @@ class _LineOp:
                 _, controls, _ = _character_settings(context, obj)
                 rec["check"] = timings_store.check(rec, controls, _fps(context))
                 timings_store.save(obj, rec)
-        except LafalError as exc:
-            self.report({"ERROR"}, str(exc))
+        except Exception as exc:   # noqa: BLE001 — one sentence, never a traceback
+            self.report({"ERROR"}, failure(exc))
             return {"CANCELLED"}
         self.report({"INFO"}, f"Lafal: {message} Line {result['line']}: {result['keys']} keys.")
         return {"FINISHED"}
@@ -293,8 +294,8 @@ class LAFAL_OT_import_timings(bpy.types.Operator):
                     analysis, timings_store.character_of(obj, assign=True), lid, text=analysis.get("text", ""),
                     start_frame=start, sound=sound_file, made_from=made)))
             results = _write_all(context, planned)
-        except LafalError as exc:
-            self.report({"ERROR"}, str(exc))
+        except Exception as exc:   # noqa: BLE001 — one sentence, never a traceback
+            self.report({"ERROR"}, failure(exc))
             return {"CANCELLED"}
         notes = [w for _, a, _ in planned for w in a.get("warnings", [])] + [w for r in results for w in r["warnings"]]
         for w in notes:
@@ -395,8 +396,8 @@ class LAFAL_OT_replace_voice(_LineOp, bpy.types.Operator):
             path = files.check_input(bpy.path.abspath(self.filepath), "the recording")   # a folder is no "missing"
             rec, notes = timings_store.aligned_record(rec, path, lexicon)
             result = self._rewrite(context, obj, rec, made_from="recording", new_sound=True)
-        except LafalError as exc:
-            self.report({"ERROR"}, str(exc))
+        except Exception as exc:   # noqa: BLE001 — one sentence, never a traceback
+            self.report({"ERROR"}, failure(exc))
             return {"CANCELLED"}
         for msg in notes:
             self.report({"WARNING"}, msg)

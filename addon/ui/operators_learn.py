@@ -7,9 +7,10 @@ import os
 import bpy
 from bpy.props import EnumProperty, FloatProperty, StringProperty
 
-from ..blender import captions, life as life_mod, line, scene as scene_mod, sound, timings_store
+from ..blender import captions, life as life_mod, line, scene as scene_mod, sound, timings_store, transaction
 from ..core.errors import LafalError, LafalInputError
 from . import prefs
+from .job import failure
 from .i18n import report
 
 REPORT_TEXT = "Lafal: learner report.json"
@@ -107,9 +108,9 @@ class LAFAL_OT_slow_mode(bpy.types.Operator):
                 lexicon=bpy.path.abspath(s.lexicon) if s.lexicon else "")
             rows = character_rows(obj)
             p = line.plan(req, fps)
-            res = line.write(scene, obj, p, rows)
-        except LafalError as exc:
-            report(self, {"ERROR"}, str(exc))
+            res = transaction.write_lines(scene, [(obj, rows, p, line.curves_for(obj, p, rows))])[0]   # one run
+        except Exception as exc:   # noqa: BLE001 — one sentence, never a traceback
+            report(self, {"ERROR"}, failure(exc))
             return {"CANCELLED"}
         for w in res["warnings"]:
             report(self, {"WARNING"}, w)

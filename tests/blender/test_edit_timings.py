@@ -309,3 +309,29 @@ def test_update_line_can_move_the_line_without_reanalysing(face):
     rec = _record(face)
     assert rec["start_frame"] == 101 and [e["kind"] for e in rec["edits"]] == ["hold"]
     assert [_curve(face)(f + 100) for f in range(1, 60)] == pytest.approx(before, abs=1e-4)
+
+
+def test_update_line_that_blender_refuses_to_write_is_one_sentence_and_changes_nothing(monkeypatch):
+    """A write Blender refuses part-way (here: after the keys) leaves the line as it was, with one sentence."""
+    from addon.blender import line as line_mod
+    import addon
+    bpy.ops.wm.read_homefile(use_empty=True)
+    addon.register()
+    try:
+        obj = make_test_face()
+        bpy.context.scene.lafal.guide_voice = False
+        assert bpy.ops.lafal.generate(text="mama makan", target=obj.name, line_id="u1") == {"FINISHED"}
+        key = obj.data.shape_keys
+        before = [(t.name, [s.action.name for s in t.strips]) for t in key.animation_data.nla_tracks]
+        real = line_mod.life_mod.after_write
+
+        def refused(*a, **k):
+            real(*a, **k)
+            raise RuntimeError("Error: datablock is locked\nmore")
+        monkeypatch.setattr(line_mod.life_mod, "after_write", refused)
+        bpy.context.scene.lafal.line_id = "u1"
+        with pytest.raises(RuntimeError, match="could not write the line \\(more\\); nothing was changed"):
+            bpy.ops.lafal.update_line(line_id="u1")
+        assert [(t.name, [s.action.name for s in t.strips]) for t in key.animation_data.nla_tracks] == before
+    finally:
+        addon.unregister()

@@ -202,3 +202,23 @@ def test_overlapping_shots_are_found_by_one_sorted_sweep():
     # 50 lies inside 1..61 and 100 inside 50..110: the later line of each pair (in script order) is told
     assert len(warned["s2"]) == 2 and "line s1 " in warned["s2"][0] and "line s0 " in warned["s2"][1]
     assert not warned["s0"] and not warned["s1"] and not warned["s3"]
+
+
+def test_the_guide_voice_folder_of_an_unsaved_file_is_the_users_own(tmp_path, monkeypatch):
+    """Issue 9.4: not a shared folder of a predictable name (/tmp/lafal_audio), where a link could be planted."""
+    import os
+    import stat
+    from addon.blender import sound
+    bpy.ops.wm.read_homefile(use_empty=True)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    got = sound.default_audio_dir("addon")
+    assert got == str(tmp_path / "cache" / "lafal" / "lafal_audio")
+    assert stat.S_IMODE(os.stat(got).st_mode) == 0o700
+    planted = tmp_path / "elsewhere"
+    planted.mkdir()
+    (tmp_path / "cache2" / "lafal").mkdir(parents=True)
+    os.symlink(planted, tmp_path / "cache2" / "lafal" / "lafal_audio")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache2"))
+    other = sound.default_audio_dir("addon")
+    assert "cache2" not in other and os.path.isdir(other) and stat.S_IMODE(os.stat(other).st_mode) == 0o700
+    os.rmdir(other)
