@@ -16,6 +16,7 @@ from addon.core.coart.report import report_many as coart_report_many, sample
 from addon.core.errors import LafalInputError
 from addon.core.phonemes import Viseme
 from addon.core.exchange import problems
+from addon.core.life import add_life
 from tests.core import report_reference as ref
 from tests.helpers import ROOT
 
@@ -48,6 +49,8 @@ def test_report_of_distinct_lines_is_exactly_the_reference(k):
         _both(animate(a, fps=fps, start_frame=start, **ctl), a)     # with the per-frame weights
     if k % 6 == 0:
         _both(strength.animate_with(a, fps=fps, start_frame=start, frames="none", **ctl), a)
+    if k % 15 == 0:   # with the life channels (head, eyes ...): not sampled, but in the frame range and keys
+        _both(add_life(copy.deepcopy(an), a, seed=k), a)
 
 
 def test_report_of_long_lines_with_pauses_is_exactly_the_reference():
