@@ -6,9 +6,10 @@ import bpy
 
 from . import i18n, operators, operators_edit, operators_learn, panel, panel_edit, panel_learn, prefs, props
 from . import operators_rigs, panel_rigs   # D2 (issue 11): bone rigs and 2D mouths
+from . import operators_exchange
 from ..blender import sound
 
-classes = prefs.classes + props.classes + operators.classes + panel.classes + operators_edit.classes + \
+classes = prefs.classes + props.classes + operators.classes + panel.classes + operators_edit.classes + operators_exchange.classes + \
     panel_edit.classes + operators_learn.classes + panel_learn.classes + operators_rigs.classes + panel_rigs.classes
 
 _MENUS = (("VIEW3D_MT_object_animation", panel.draw_menu_entry),
