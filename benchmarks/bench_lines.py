@@ -1,13 +1,15 @@
-"""Many dialogue lines on one face: write and Clear All time for 1,000 (baseline) and 10,000 lines, the per-line
-planning (core) time, and the shot-overlap check of a batch — linear means the 10x run takes about 10x.
+"""Many dialogue lines on one face: generate and Clear All time for 1,000 (baseline) and 10,000 distinct lines
+through the generate operator (one run: core planning in worker processes, lines packed into pages), the batch,
+the line-by-line write path and the shot-overlap check — linear means the 10x run takes about 10x.
 
-    python benchmarks/bench_lines.py [--lines 10000] [--base 1000] [--full] [--skip-write]
+    python benchmarks/bench_lines.py [--lines 10000] [--base 1000] [--batch] [--writes] [--workers N]
 
-Lines are planned once from the ten Table-5 sentences and written again under new ids and start frames (the write
-path is the one generate and the batch use: keys, sound/markers bookkeeping, stored timings, life), on the test
-face without and with blink/brow keys (life tracks: two NLA tracks a line). ``--full`` also runs
-``bpy.ops.lafal.generate`` end to end (core planning included: minutes) on a Text block of DISTINCT lines: pieces of
-1-8 words of the Table-5 sentences, each with a made-up counter word, so no two lines are equal. Wall and CPU
+The operator runs ``bpy.ops.lafal.generate`` end to end on a Text block of DISTINCT lines (pieces of 1-8 words of
+the Table-5 sentences, each with a made-up counter word, so no two lines are equal), blink/brow keys on. ``--batch``
+also runs ``python -m addon.batch`` on as many distinct shots (the bundled face, each shot's report printed).
+``--writes`` writes pre-planned lines one at a time with line.write, outside a run (a track per line, as one
+generate call per line makes them), at --base and --write-lines (default 2,000: Blender's cost of each new NLA
+strip grows with the strips already there, so this path is not linear; a run packs its lines). Wall and CPU
 (process) time are printed: the machine may be shared, CPU time is the steadier figure.
 """
 from __future__ import annotations
@@ -174,11 +176,14 @@ def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--lines", type=int, default=10000)
     ap.add_argument("--base", type=int, default=1000)
-    ap.add_argument("--full", action="store_true", help="also bpy.ops.lafal.generate on distinct lines (minutes)")
-    ap.add_argument("--skip-write", action="store_true", help="only the --full runs")
+    ap.add_argument("--full", action="store_true", help="(the default now; kept for old command lines)")
+    ap.add_argument("--skip-write", action="store_true", help="(the default now; kept for old command lines)")
+    ap.add_argument("--no-generate", action="store_true", help="skip the operator runs")
+    ap.add_argument("--writes", action="store_true", help="also the line-by-line write path (--write-lines)")
+    ap.add_argument("--write-lines", type=int, default=2000)
     ap.add_argument("--batch", action="store_true", help="also the batch (python -m addon.batch) on --base and "
                     "--lines distinct shots (minutes)")
-    ap.add_argument("--workers", type=int, default=None, help="LAFAL_WORKERS for --full (0: none; default: cores)")
+    ap.add_argument("--workers", type=int, default=None, help="LAFAL_WORKERS for the runs (0: none; default: cores)")
     a = ap.parse_args(argv)
     if a.workers is not None:
         import os
@@ -186,25 +191,30 @@ def main(argv=None) -> None:
     obj = fresh_face()
     _, per_line = planned(obj, rows_of(obj))
     print(f"plan (core analyze + animate, frames=none): {per_line * 1000:.1f} ms per Table-5 sentence")
-    if not a.skip_write:
+    if a.writes:
         for life in (False, True):
-            base, big = write_and_clear(a.base, life), write_and_clear(a.lines, life)
+            base, big = write_and_clear(a.base, life), write_and_clear(a.write_lines, life)
             tag = "with life" if life else "no life"
-            _row(f"write ({tag})", base, big, a.base, a.lines, "write")
-            _row(f"Clear All ({tag})", base, big, a.base, a.lines, "clear")
-            print(f"{'':<22} NLA tracks on the Key at {a.lines} lines: {big['tracks']}; last frame {big['last']}")
-        (kbw, kbc), (kw, kc) = keys_only(a.base), keys_only(a.lines)
-        print(f"keys only (cpu): write {a.base} {kbw:.2f} s, {a.lines} {kw:.2f} s (ratio {kw / kbw:.1f}); "
+            _row(f"write ({tag})", base, big, a.base, a.write_lines, "write")
+            _row(f"Clear All ({tag})", base, big, a.base, a.write_lines, "clear")
+            print(f"{'':<22} NLA tracks on the Key at {a.write_lines} lines: {big['tracks']}; last frame {big['last']}")
+        (kbw, kbc), (kw, kc) = keys_only(a.base), keys_only(a.write_lines)
+        print(f"keys only (cpu): write {a.base} {kbw:.2f} s, {a.write_lines} {kw:.2f} s (ratio {kw / kbw:.1f}); "
               f"clear_lines {kbc:.3f} s, {kc:.3f} s (ratio {kc / max(kbc, 1e-9):.1f})")
-        ob, on = overlap_check(10 * a.base), overlap_check(10 * a.lines)
-        print(f"overlap check {10 * a.base:>6} shots {ob * 1000:7.1f} ms   {10 * a.lines:>6} shots {on * 1000:7.1f} "
-              f"ms   ratio {on / max(ob, 1e-9):5.1f}")
-    if a.full:
+    ob, on = overlap_check(10 * a.base), overlap_check(10 * a.lines)
+    print(f"overlap check {10 * a.base:>6} shots {ob * 1000:7.1f} ms   {10 * a.lines:>6} shots {on * 1000:7.1f} "
+          f"ms   ratio {on / max(ob, 1e-9):5.1f}")
+    if not a.no_generate:
         base, big = full_generate(a.base), full_generate(a.lines)
-        _row("operator generate", base, big, a.base, a.lines, "generate")
-        print(f"{'':<22} CPU of worker processes (core/workers.py): {base['workers']:.2f} s / {big['workers']:.2f} s;"
-              f" NLA tracks on the Key: {base['tracks']} / {big['tracks']}; "
-              f"10,000-line target 60 s: wall {big['generate'][0] * 10000 / a.lines:.0f} s")
+        for n, r in ((a.base, base), (a.lines, big)):
+            (w, c), k = r["generate"], r["workers"]
+            print(f"operator generate {n:>6} lines: {w:7.2f} s wall; cpu {c:6.2f} s here + {k:6.2f} s in worker "
+                  f"processes = {(c + k) / n * 1000:5.2f} ms/line")
+        tot = lambda r: r["generate"][1] + r["workers"]  # noqa: E731
+        print(f"{'':<22} wall ratio {big['generate'][0] / base['generate'][0]:5.1f}, cpu ratio "
+              f"{tot(big) / max(tot(base), 1e-9):5.1f} (linear: {a.lines / a.base:.0f}); NLA tracks on the Key: "
+              f"{base['tracks']} / {big['tracks']}; 10,000-line target 60 s: wall "
+              f"{big['generate'][0] * 10000 / a.lines:.0f} s")
         _row("operator Clear All", base, big, a.base, a.lines, "clear")
     if a.batch:
         import tempfile
