@@ -75,3 +75,36 @@ def test_constraints_on_python_numbers_equal_those_on_arrays(fps, controls, monk
             r = constraints.apply(v, w, ctx=ctx, timed=timed, plan=plan, controls=c, target_of=scaled)
             runs.append((v.tobytes(), w.tobytes(), r.mandatory.tobytes(), r.closure_frames))
         assert runs[0] == runs[1]
+
+
+@pytest.mark.parametrize("fps,controls", [(24.0, {}), (60.0, {"min_hold": 0.15}), (25.0, {"anticipation": 0.0})])
+def test_a_lines_spans_on_python_numbers_equal_the_constraints_own(fps, controls):
+    """linespans.line_spans (what constraints.apply_many reads of a short line) == contact_frames +
+    contact_pulls + vowel_rows on numpy arrays."""
+    from addon.core.coart import animation, linespans, openings
+    c = make_controls(**controls)
+    scaled = animation._target_of(c)
+    w = hold.frames_for(c.effective_min_hold, fps)
+    texts = ["mama memukul bebek di kebun", "bibi, papa! ambil mbak", "fifa vivi afwan", "halo", "au", "pagi, bapak!",
+             "saya makan nasi goreng di rumah makan padang", "ibu membeli mangga dan pepaya"]
+    for i, text in enumerate(texts):
+        timed, _, ctx = animation._front(analyze.analyze(text), fps, -5 + 9 * i, c)
+        pulls, frames, rows = linespans.line_spans(timed, ctx, w, scaled)
+        with pytest.MonkeyPatch.context() as mp:
+            mp.setattr(contacts, "SMALL", -1)
+            sounds = contacts.SoundSpans.of([p.symbol for p in timed], [p.viseme for p in timed],
+                                            ctx.frame_of(np.array([p.start for p in timed])),
+                                            ctx.frame_of(np.array([p.end for p in timed])),
+                                            constraints.constrained_classes())
+            closures = contacts.contact_frames(sounds, w)
+            want_pulls, want_frames = constraints.contact_pulls(closures, timed, ctx=ctx, target_of=scaled)
+            want_rows = openings.vowel_rows(ctx=ctx, sounds=sounds, closures=closures,
+                                            vowels=contacts.vowel_frames(sounds, closures), window=w,
+                                            target_of=scaled)
+        assert frames == want_frames
+        assert [(p.viseme, p.rules) for p in pulls] == [(p.viseme, p.rules) for p in want_pulls]
+        for p, q in zip(pulls, want_pulls):
+            _same([p.rows, p.goal], [q.rows, q.goal])
+        assert (rows is None) == (want_rows is None)
+        if rows is not None:
+            _same(rows, want_rows)

@@ -178,6 +178,11 @@ def _contact_pulls_small(closures: contacts.ContactFrames, timed, ctx: FrameCont
         a, b = max(a, f0) - f0, min(b - f0, top)
         if a <= b:
             spans.append((i, a, b))
+    return pulls_of(spans, timed, f0, target_of)
+
+
+def pulls_of(spans: list, timed, f0: int, target_of):
+    """The Pulls and closure frames of contact_pulls from (phoneme index, first row, last row) inside the clip."""
     pulls = []
     for k, constraint in rules().items():
         rows, goal = [], []

@@ -177,13 +177,10 @@ def _closure_spans_small(s_f: list, e_f: list, constrained: list, window: int):
             last.append(hi[i])
     if window <= 1 or not ids:
         return first, last
-    last_before = []                        # last closure frame up to each phoneme
-    m, k = -inf, 0
-    for i in range(len(s_f)):
-        if k < len(ids) and ids[k] == i:
-            m = max(m, last[k])
-            k += 1
-        last_before.append(m)
+    last_before = [-inf] * len(s_f)
+    for i, b in zip(ids, last):
+        last_before[i] = b
+    last_before = list(itertools.accumulate(last_before, max))   # last closure frame up to each phoneme
     out = []
     for i, a, b in zip(ids, first, last):
         need = max(window - (b - a + 1), 0)
@@ -260,13 +257,22 @@ def vowel_spans(s_f, e_f, symbols, constrained, first, last):
 
 def _vowel_spans_small(s_f: list, e_f: list, symbols, constrained: list, first: list, last: list):
     """vowel_spans on lists (the same values)."""
+    ids, v_lo, v_hi, c_before, c_after = vowel_spans_lists(s_f, e_f, symbols, constrained, first, last)
+    if not ids:
+        z = np.zeros(0, np.int64)
+        return np.array(ids, dtype=np.int64), z, z, z.astype(bool), z.astype(bool)
+    return (np.array(ids, dtype=np.int64), np.array(v_lo, dtype=np.int64), np.array(v_hi, dtype=np.int64),
+            np.array(c_before, dtype=bool), np.array(c_after, dtype=bool))
+
+
+def vowel_spans_lists(s_f: list, e_f: list, symbols, constrained: list, first: list, last: list):
+    """vowel_spans on lists, to lists (the same values; the frames as ints)."""
     inf = math.inf
     n = len(s_f)
     vow = _VOWELS
     ids = [i for i, s in enumerate(symbols) if s in vow]
     if not ids:
-        z = np.zeros(0, np.int64)
-        return np.array(ids, dtype=np.int64), z, z, z.astype(bool), z.astype(bool)
+        return ids, [], [], [], []
     lb, fa = [-inf] * n, [inf] * n
     cid = [i for i, c in enumerate(constrained) if c]
     for i, b in zip(cid, last):
@@ -281,12 +287,11 @@ def _vowel_spans_small(s_f: list, e_f: list, symbols, constrained: list, first: 
         after = fa[i + 1] if i + 1 < n else inf
         a = max(math.ceil(s_f[i] - FRAME_EPS), before + 1)
         b = min(math.ceil(e_f[i] - FRAME_EPS) - 1, after - 1)
-        v_lo.append(a)
-        v_hi.append(b)
+        v_lo.append(int(a))
+        v_hi.append(int(b))
         c_before.append(before + 1 == a)
         c_after.append(after - 1 == b)
-    return (np.array(ids, dtype=np.int64), np.array(v_lo, dtype=np.int64), np.array(v_hi, dtype=np.int64),
-            np.array(c_before, dtype=bool), np.array(c_after, dtype=bool))
+    return ids, v_lo, v_hi, c_before, c_after
 
 
 _VOWELS = frozenset(phonemes.VOWELS)

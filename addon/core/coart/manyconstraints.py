@@ -20,6 +20,7 @@ import numpy as np
 
 from . import constraints, contacts, hold, openings, targets
 from .fastnp import clip as _clip
+from .linespans import line_spans
 
 STACK = 1 << 15   # frames stacked at a time (bounds the temporaries)
 
@@ -42,6 +43,20 @@ def apply_many(lines, *, controls, target_of) -> list:
         for batch in _batches(lines_w, [len(lines[i][0]) for i in lines_w]):
             _stacked(lines, batch, w, out, controls, target_of)
     return out
+
+
+def _line(timed, ctx, w: int, target_of):
+    """(Pulls, closure frames, vowel rows or None) of one line: constraints' own steps 2-3 on its phonemes."""
+    if len(timed) <= contacts.SMALL:
+        return line_spans(timed, ctx, w, target_of)
+    sounds = contacts.SoundSpans.of([p.symbol for p in timed], [p.viseme for p in timed],
+                                    ctx.frame_of(np.array([p.start for p in timed])),
+                                    ctx.frame_of(np.array([p.end for p in timed])), constraints.constrained_classes())
+    closures = contacts.contact_frames(sounds, w)
+    pulls, frames = constraints.contact_pulls(closures, timed, ctx=ctx, target_of=target_of)
+    v = openings.vowel_rows(ctx=ctx, sounds=sounds, closures=closures,
+                            vowels=contacts.vowel_frames(sounds, closures), window=w, target_of=target_of)
+    return pulls, frames, v
 
 
 def _batches(items: list, sizes: list) -> list[list]:
@@ -75,19 +90,12 @@ def _stacked(lines, batch: list, w: int, out: list, controls, target_of) -> None
     frames_of = []
     for i, a in zip(batch, bounds):
         _, _, ctx, timed, _ = lines[i]
-        sounds = contacts.SoundSpans.of([p.symbol for p in timed], [p.viseme for p in timed],
-                                        ctx.frame_of(np.array([p.start for p in timed])),
-                                        ctx.frame_of(np.array([p.end for p in timed])),
-                                        constraints.constrained_classes())
-        closures = contacts.contact_frames(sounds, w)
-        pulls, frames = constraints.contact_pulls(closures, timed, ctx=ctx, target_of=target_of)
+        pulls, frames, v = _line(timed, ctx, w, target_of)
         frames_of.append(frames)
         for p in pulls:
             rows, goal = by_class[p.viseme]
             rows.append(p.rows + a)
             goal.append(p.goal)
-        v = openings.vowel_rows(ctx=ctx, sounds=sounds, closures=closures,
-                                vowels=contacts.vowel_frames(sounds, closures), window=w, target_of=target_of)
         if v is not None:
             rows, owner, span, goal, least, most = v
             vowel_parts.append((rows + a, owner + n_spans, span, goal, least, most))

@@ -49,7 +49,12 @@ def _widen_small(vowels, sounds, closures, ctx: FrameContext, window: int):
     v_lo, v_hi, ids = vowels.first.tolist(), vowels.last.tolist(), vowels.ids.tolist()
     lim_lo, lim_hi = contacts.span_limits_small(v_lo, v_hi, ids, sounds.constrained.tolist(),
                                                 closures.first.tolist(), closures.last.tolist())
-    f0, f1 = ctx.first_frame, ctx.last_frame
+    vid, out_lo, out_hi = widen_lists(ids, v_lo, v_hi, lim_lo, lim_hi, ctx.first_frame, ctx.last_frame, window)
+    return np.array(vid, dtype=np.int64), np.array(out_lo, dtype=np.int64), np.array(out_hi, dtype=np.int64)
+
+
+def widen_lists(ids, v_lo, v_hi, lim_lo, lim_hi, f0: int, f1: int, window: int):
+    """_widen's steps on lists of Python numbers (vowel spans, their limits, the clip's first and last frame)."""
     vid, out_lo, out_hi = [], [], []
     for i, a, b, la, lb in zip(ids, v_lo, v_hi, lim_lo, lim_hi):
         lo, hi = max(a, f0), min(b, f1)
@@ -62,14 +67,17 @@ def _widen_small(vowels, sounds, closures, ctx: FrameContext, window: int):
         vid.append(i)
         out_lo.append(lo - take_l)
         out_hi.append(hi + take_r)
-    return np.array(vid, dtype=np.int64), np.array(out_lo, dtype=np.int64), np.array(out_hi, dtype=np.int64)
+    return vid, out_lo, out_hi
+
+
+_PARTS = [u for pair in contacts.DIPHTHONGS.values() for u in pair]
 
 
 def _goals(symbols, vid, frame, owner, sounds: contacts.SoundSpans, target_of) -> np.ndarray:
     """The scaled target each frame of the vowel spans shows (rows, C): its vowel's, or for a diphthong the first
     vowel's before the middle of its sound and the second's after it."""
     units = [symbols[i] for i in vid.tolist()]
-    names = list(dict.fromkeys(units + [u for pair in contacts.DIPHTHONGS.values() for u in pair]))
+    names = list(dict.fromkeys(units + _PARTS))
     where = {u: k for k, u in enumerate(names)}
     code = np.array([where[u] for u in units], dtype=np.int64)[owner]
     i_of = vid[owner]
