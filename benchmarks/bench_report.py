@@ -69,9 +69,12 @@ def main() -> None:
     for rep, (an, a) in zip(many, data):
         ref.assert_exact(rep, ref.report(an, a))
     print("report_many of all of them: every report exactly the reference's")
+
     def each(fn):
         return lambda ans, analyses: [fn(an, a) for an, a in zip(ans, analyses)]
     best = timed_rounds({"old": each(ref.report), "new": each(report), "many": report_many,
+                         "lines_old": each(lambda an, a: problems._lines(problems._check(a, an, ref.report(an, a)),
+                                                                         20)),
                          "lines": each(lambda an, a: problems.report_lines(a, an)),
                          "lines_many": lambda ans, analyses: problems.report_lines_many(analyses, ans)},
                         data, args.rounds)
@@ -80,8 +83,11 @@ def main() -> None:
     print(f"  report, old (da92567, tests/core/report_reference.py): {old:7.3f}")
     print(f"  report, new (coart.report), line by line:             {best['new']:7.3f}   x{old / best['new']:.2f}")
     print(f"  report_many, new, 128 lines a call:                   {best['many']:7.3f}   x{old / best['many']:.2f}")
-    print(f"  problems.report_lines, new, line by line:             {best['lines']:7.3f}")
-    print(f"  problems.report_lines_many, new, 128 lines a call:    {best['lines_many']:7.3f}")
+    lo = best["lines_old"]
+    print(f"  problems.report_lines (batch text), old report:       {lo:7.3f}")
+    print(f"  problems.report_lines, new, line by line:             {best['lines']:7.3f}   x{lo / best['lines']:.2f}")
+    print(f"  problems.report_lines_many, new, 128 lines a call:    {best['lines_many']:7.3f}   "
+          f"x{lo / best['lines_many']:.2f}")
 
 
 if __name__ == "__main__":
