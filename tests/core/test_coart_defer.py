@@ -87,3 +87,26 @@ def test_constraints_of_many_lines_at_once_equal_one_line_at_a_time(stack, contr
         for r in (r2, r3):
             assert r.mandatory.dtype == bool and np.array_equal(r1.mandatory, r.mandatory)
             assert r1.closure_frames == r.closure_frames
+
+
+@pytest.mark.parametrize("gains", [False, True])
+def test_a_line_begun_from_its_measured_front_finishes_as_without_it(gains):
+    """coart.begin / strength.begin_with(front=_front(analysis, fps, 0, controls)): the timings and segments do not
+    depend on the start frame, so a caller that measured the line at frame 0 reuses them at its real start."""
+    from addon.core.coart import animation, strength
+    analyses = [analyze.analyze(t) for t in TEXTS] + [_late(analyze.analyze("saya makan"), 600.0)]
+    controls = {"jaw": 1.2, "style": "clear"}
+    c = coart.make_controls(**controls)
+    for fps in (24.0, 30.0):
+        if gains:
+            def beg(a, **kw):
+                return strength.begin_with(a, fps=fps, start_frame=41, frames="none", **controls, **kw)
+        else:
+            def beg(a, **kw):
+                return coart.begin(a, fps, 41, "none", **controls, **kw)
+        fronts = [animation._front(a, fps, 0, c) for a in analyses]
+        pend = [beg(a, front=f) for a, f in zip(analyses, fronts)]
+        assert all(p.later[1] is f[1] for p, f in zip(pend[:-1], fronts))   # reused, not made again
+        got = coart.finish_many(pend)
+        want = coart.finish_many([beg(a) for a in analyses])
+        assert _js(got) == _js(want)

@@ -155,10 +155,14 @@ class Pending:
 
 
 def _begin(analysis: dict, fps: float, start_frame: int, c: Controls, weights: bool = True,
-           gains: dict | None = None, defer: bool = False) -> Pending:
+           gains: dict | None = None, defer: bool = False, front=None) -> Pending:
     later = None
     if defer and not weights:   # passes 3-4 wait for finish_many, which blends many lines at once
-        timed, plan, ctx = _front(analysis, fps, start_frame, c)
+        if front is not None:   # (timed, plan) of _front for this analysis, fps and controls: they do not depend
+            timed, plan = front[:2]   # on the start frame, only the frames do
+            ctx = FrameContext.covering(plan.end_time, fps, start_frame)
+        else:
+            timed, plan, ctx = _front(analysis, fps, start_frame, c)
         # without gains, run_passes skips a long silent lead-in (leadin.gap): such a line is not deferred (gap()
         # with margin 0 is None whenever it is None with run_passes' margin, which only narrows the gap)
         if gains is None and leadin.gap(plan, ctx, c, 0) is not None:
@@ -201,12 +205,14 @@ def _begin(analysis: dict, fps: float, start_frame: int, c: Controls, weights: b
 
 
 def begin(analysis: dict, fps: float = 24.0, start_frame: int = 1, frames: str = "weights", *,
-          gains: dict | None = None, **controls) -> Pending:
+          gains: dict | None = None, front: tuple | None = None, **controls) -> Pending:
     """animate() up to its keys: ``finish_many([begin(...), ...])`` is ``[animate(...), ...]``, the keys of all the
-    lines made together (coart/manykeys.py). Same arguments and errors as animate()."""
+    lines made together (coart/manykeys.py). Same arguments and errors as animate(). ``front``: (timed, plan) of
+    ``_front(analysis, fps, any start frame, controls)`` for this same analysis, fps and controls, made already
+    (a caller that measured the line first): not made again (used with frames="none")."""
     fps, start_frame, c = checked(fps, start_frame, frames, controls)
     with no_gc():
-        return _begin(analysis, fps, start_frame, c, frames == "weights", gains, defer=True)
+        return _begin(analysis, fps, start_frame, c, frames == "weights", gains, defer=True, front=front)
 
 
 def finish_many(pending: list) -> list[dict]:

@@ -147,12 +147,13 @@ def animate_with(analysis: dict, *, fps: float, start_frame: int, frames: str = 
     return out
 
 
-def begin_with(analysis: dict, *, fps: float, start_frame: int, frames: str = "weights", audio=None, **controls):
+def begin_with(analysis: dict, *, fps: float, start_frame: int, frames: str = "weights", audio=None, front=None,
+               **controls):
     """animate_with up to its keys (coart.begin): a coart.Pending, its ``last_frame`` known; coart.finish_many of
-    several is [animate_with(...), ...], their keys made together."""
+    several is [animate_with(...), ...], their keys made together. ``front``: as coart.begin's."""
     from . import begin
     gains = syllable_gains(analysis, audio=audio)
-    p = begin(analysis, fps=fps, start_frame=start_frame, frames=frames, gains=gains, **controls)
+    p = begin(analysis, fps=fps, start_frame=start_frame, frames=frames, gains=gains, front=front, **controls)
     p.doc["strength"] = {"source": gains["source"], "jaw": gains["jaw"], "lips": gains["lips"]}
     return p
 

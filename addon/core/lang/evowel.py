@@ -126,10 +126,32 @@ def read_user_lexicon(text: str, origin: str) -> tuple[dict[str, str], frozenset
     return out, frozenset(names)
 
 
+def bundled_lexicon(text: str) -> dict[str, str]:
+    """read_lexicon of the shipped lexicon_e.tsv without its per-row checks: its rows are stored as read_lexicon
+    returns them (lower-case NFC words of a-z, respellings already normalised), which
+    tests/core/test_analyze_lexicon.py checks row by row; a file not in that form (another header, a row not of
+    two cells) is read by read_lexicon. Every worker process reads it on its first line (~0.4 s checked)."""
+    out: dict[str, str] = {}
+    header = False
+    for raw in text.splitlines():
+        if not raw or raw[0] == "#":
+            continue
+        cells = raw.split("\t")
+        if len(cells) != 2:
+            return read_lexicon(text, "lexicon_e.tsv")
+        if not header:
+            if cells != ["word", "respelling"]:
+                return read_lexicon(text, "lexicon_e.tsv")
+            header = True
+            continue
+        out[cells[0]] = cells[1]
+    return out
+
+
 @functools.lru_cache(maxsize=1)
 def _builtin() -> tuple[dict[str, str], dict[str, list[str]], dict[str, list[str]]]:
     """(lexicon, homograph readings, homograph glosses) of the shipped data."""
-    lex = read_lexicon(tables.read_data_text("lexicon_e.tsv"), "lexicon_e.tsv")
+    lex = bundled_lexicon(tables.read_data_text("lexicon_e.tsv"))
     readings: dict[str, list[str]] = {}
     glosses: dict[str, list[str]] = {}
     for n, row in enumerate(tables.load("homographs"), 1):
