@@ -58,10 +58,18 @@ def _recv(stream):
 
 def serve() -> None:
     """The worker's loop (run by BOOT): one job at a time until stdin closes."""
+    import gc
     import importlib
     out, inp = sys.stdout.buffer, sys.stdin.buffer
     sys.stdout = sys.stderr          # a stray print must not break the protocol
+    # the cyclic collector re-walked every analysis a worker keeps between its jobs (blender/jobs.py); nothing
+    # here makes cycles but an error's traceback, so it runs once every COLLECT_EVERY jobs
+    gc.disable()
+    done = 0
     while True:
+        done += 1
+        if done % COLLECT_EVERY == 0:
+            gc.collect()
         try:
             job_id, target, args, kwargs = _recv(inp)
         except EOFError:
@@ -72,6 +80,9 @@ def serve() -> None:
             _send(out, (job_id, True, result))
         except Exception as exc:   # sent back as one sentence; the caller raises it
             _send(out, (job_id, False, f"{type(exc).__name__}: {exc}"))
+
+
+COLLECT_EVERY = 64   # jobs between a worker's collections
 
 
 def wanted(default: int | None = None) -> int:
