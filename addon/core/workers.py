@@ -83,6 +83,7 @@ def serve() -> None:
 
 
 COLLECT_EVERY = 64   # jobs between a worker's collections
+CLOSE_S = 0.5        # seconds a worker has to end when its pool closes
 
 
 def wanted(default: int | None = None) -> int:
@@ -182,12 +183,14 @@ class Pool:
         return value
 
     def close(self) -> None:
+        """Stop the workers: idle ones end at once; one still busy with a job nobody waits for any more (Esc
+        during a long run) is killed after CLOSE_S, so closing never waits for it."""
         for q in self.queues:
             q.put((-1, -1, None))
-        for t in self.threads:
-            t.join(timeout=5)
         for p in self.procs:
-            _kill(p)
+            _kill(p, CLOSE_S)
+        for t in self.threads:
+            t.join(timeout=CLOSE_S)
 
     def __enter__(self):
         return self
@@ -246,10 +249,14 @@ def analyze_texts(items) -> list[tuple]:
     return out
 
 
-def _kill(p) -> None:
+def _kill(p, wait: float = 2.0) -> None:
     try:
         if p.stdin:
             p.stdin.close()
-        p.wait(timeout=2)
+        p.wait(timeout=wait)
     except (OSError, subprocess.TimeoutExpired):
         p.kill()
+        try:
+            p.wait(timeout=wait)
+        except subprocess.TimeoutExpired:
+            pass

@@ -78,3 +78,17 @@ def test_a_job_sent_after_another_runs_on_that_jobs_worker():
         assert len(set(pids)) == 2                      # spread over both workers
         for j, p in zip(firsts, pids):
             assert {pool.result(pool.submit("core.workers:pid", after=j, urgent=u)) for u in (False, True)} == {p}
+
+
+def test_closing_does_not_wait_for_a_job_nobody_wants():
+    import time
+    pool = workers.Pool.start(1)
+    if pool is None:
+        pytest.skip("no worker process could be started here")
+    long_text = " ".join(["mama memukul bebek di kebun"] * 40000)   # tens of seconds of analysis
+    pool.submit("core.workers:analyze_texts", [(long_text, 1.0, "")])
+    time.sleep(0.5)                                                  # the worker is busy with it now
+    t0 = time.perf_counter()
+    pool.close()
+    assert time.perf_counter() - t0 < 5 * workers.CLOSE_S + 1.0
+    assert all(p.poll() is not None for p in pool.procs)            # the worker is gone
