@@ -8,11 +8,13 @@ import importlib.util
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings, strategies as st
 
 from addon.core.analyze import analyze
 from addon.core.coart import animate, report as coart_report, strength
 from addon.core.coart.curve import evaluate, evaluate_frames, evaluate_many
 from addon.core.coart.report import report_many as coart_report_many, sample
+from addon.core.coart.report_curves import holds_many
 from addon.core.errors import LafalInputError
 from addon.core.phonemes import Viseme
 from addon.core.exchange import problems
@@ -44,6 +46,7 @@ def test_report_of_distinct_lines_is_exactly_the_reference(k):
     start = (1, 100, -37, 0)[k % 4]
     an = animate(a, fps=fps, start_frame=start, frames="none", **ctl)
     _both(an, a)
+    _same_holds(an)
     _both(an)                                    # without the analysis: the animation's own phonemes and pauses
     if k % 10 == 0:
         _both(animate(a, fps=fps, start_frame=start, **ctl), a)     # with the per-frame weights
@@ -272,3 +275,57 @@ def test_report_lines_of_many_shots_are_each_lines_report():
     assert many == [problems.report_lines(a, an, limit=3) for an, a in lines]
     assert [c["report"] for c in problems.check_many([a for _, a in lines], [an for an, _ in lines])] == \
         [coart_report(an, a) for an, a in lines]
+
+
+_NAMES = list(__import__("addon.core.coart.targets", fromlist=["channels"]).channels())
+_VALUES = st.sampled_from([0.0, -0.0, 1e-4, 0.001, 0.0011, 0.05, 0.1, 0.0999, 0.1001, 0.25, 0.5, 0.9, 1.0, 1.3])
+
+
+def _same_holds(an):
+    """Every extremum and hold width (not only the report's shortest and flickers) is the reference's."""
+    frames, V = ref.sample(an)
+    swing = ref.SWING * ref._controls(an).intensity
+    want = [(w, name, int(frames[k])) for j, name in enumerate(_NAMES) for w, k in ref._holds(V[:, j], swing)]
+    got = holds_many([(frames, V, swing)])[0]
+    assert [(type(w) is int, repr(float(w)), n, f) for w, n, f in got] == \
+        [(type(w) is int, repr(float(w)), n, f) for w, n, f in want]
+
+
+@st.composite
+def _random_animation(draw):
+    """Hand-made animations: any channels, keys on whole or fractional frames, values around the swing, the
+    rest and the closure tolerances, phonemes anywhere (also outside the keys' range), marked pauses or none."""
+    chans = {}
+    for name in draw(st.lists(st.sampled_from(_NAMES + ["head_turn"]), min_size=1, max_size=8, unique=True)):
+        steps = draw(st.lists(st.sampled_from([0.5, 1.0, 1.0, 2.0, 3.0, 7.25]), min_size=0, max_size=25))
+        x0 = draw(st.sampled_from([-3.0, 0.0, 1.0, 2.5, 100.0]))
+        xs = [x0 + sum(steps[:i]) for i in range(len(steps) + 1)]
+        chans[name] = [[x, draw(_VALUES)] for x in xs]
+    n = draw(st.integers(0, 12))
+    t = draw(st.sampled_from([-2.0, 0.0, 1.0, 4.5]))
+    phonemes = []
+    for _ in range(n):
+        d = draw(st.sampled_from([0.3, 1.0, 2.5, 4.0]))
+        t += draw(st.sampled_from([0.0, 0.0, 0.5, 6.0]))
+        sym, vis = draw(st.sampled_from([("p", 7), ("b", 7), ("m", 7), ("f", 8), ("v", 8), ("a", 1), ("i", 2),
+                                         ("u", 3), ("s", 5), ("k", 6)]))
+        phonemes.append({"symbol": sym, "viseme": vis, "start_frame": t, "end_frame": t + d})
+        t += d
+    an = {"fps": draw(st.sampled_from([24, 25, 30, 12, 8])), "start_frame": 1, "channels": chans,
+          "phonemes": phonemes, "controls": {"intensity": draw(st.sampled_from([1.0, 0.5, 2.0, 0.0])),
+                                             "min_hold": draw(st.sampled_from([1 / 12, 0.0, 0.3, 0.15]))}}
+    if draw(st.booleans()):
+        an["pauses"] = [{"start_frame": p["end_frame"], "end_frame": p["end_frame"] + 3, "rest": draw(st.booleans())}
+                        for p in phonemes[::3]]
+    return an
+
+
+@settings(max_examples=150, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(_random_animation(), min_size=1, max_size=4))
+def test_random_hand_made_animations_give_exactly_the_reference(animations):
+    want = [ref.report(an) for an in animations]
+    for an, w in zip(animations, want):
+        ref.assert_exact(coart_report(an), w)
+        _same_holds(an)
+    for got, w in zip(coart_report_many(animations), want):
+        ref.assert_exact(got, w)
