@@ -124,15 +124,22 @@ class _Curves:
         a, b = hr[i0], hl[i1]
         if len(sub) <= FEW:   # the last rounds: a few samples, cheaper as Python floats (the same arithmetic)
             return np.array(sample_errors(*(v.tolist() for v in (x0, h, y0, y1, m0, m1, a, b, xs, ys, ts)))), ts
-        ca, cb = a / h, 1.0 - b / h
-        ya, yb = y0 + m0 * a, y1 - m1 * b
         dy = y1 - y0
         live = (dy != 0) | (m0 != 0) | (m1 != 0)
+        r = (xs - x0) / h
+        err = np.abs((y0 + dy * r) - ys)
+        # the Bézier only where the line is within tolerance, and not on constant intervals: computed on those
+        # samples only (about 2 in 5; every step is elementwise, so the same floats as on all of them)
+        k = ((err <= ts) & live).nonzero()[0]
+        if not len(k):
+            return err, ts
+        a, b, h, y0, y1, m0, m1, dy, r, ys_k = (v[k] for v in (a, b, h, y0, y1, m0, m1, dy, r, ys))
+        ca, cb = a / h, 1.0 - b / h
+        ya, yb = y0 + m0 * a, y1 - m1 * b
         A = 3 * ca
         B = 3 * cb - 6 * ca
         C = 1 + A - 3 * cb
         Y1, Y2, Y3 = 3 * (ya - y0), 3 * (y0 - 2 * ya + yb), dy + 3 * (ya - yb)
-        r = (xs - x0) / h
         u = r.copy()
         A2, C3 = B + B, C + C + C
         for _ in range(3):
@@ -142,10 +149,8 @@ class _Curves:
             np.maximum(u, 0.0, out=u)
             np.minimum(u, 1.0, out=u)
         bez = ((Y3 * u + Y2) * u + Y1) * u + y0
-        err = np.abs((y0 + dy * r) - ys)
-        # the Bézier only where the line is within tolerance, and not on constant intervals
-        use = (err <= ts) & live
-        return np.where(use, np.maximum(err, np.abs(bez - ys)), err), ts
+        err[k] = np.maximum(err[k], np.abs(bez - ys_k))
+        return err, ts
 
 
 def _changed(tan, tan_old, is_new):
