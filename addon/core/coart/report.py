@@ -11,6 +11,10 @@ Curves are evaluated at integer frames as Blender draws them (auto-clamped Bézi
   designed), is a designed contact, not a flicker: those are counted and listed apart, so nothing is hidden;
 * largest per-frame change of any channel; lead: the setting, and the measured mean time from the first closed frame
   to the sound start of p/b/m; long pauses that reach rest, short pauses that hold.
+
+report_many() reports many lines at once (the batch's shots): the same dicts, the numpy work of all of them done
+together (coart/report_curves.py samples the curves and finds the holds; tests/core/test_report_exact.py checks
+both against the report as it was before, kept in tests/core/report_reference.py).
 """
 from __future__ import annotations
 
@@ -22,7 +26,7 @@ from ..errors import LafalInputError
 from ..gcpause import no_gc
 from ..phonemes import Viseme
 from . import constraints, contacts, hold, segments, targets, timings
-from .report_curves import holds_block, sample, sample_block, sample_many, stacked  # noqa: F401  (sample: tests import it)
+from .report_curves import holds_block, sample, sample_block, sample_many, stacked  # noqa: F401  (sample)
 from .controls import Controls, make_controls
 from .tuning import FRAME_TOUCH
 
