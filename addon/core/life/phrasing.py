@@ -89,11 +89,16 @@ def syllables(analysis: dict) -> list[Syl]:
         ph_k = phrase_of[k]
         mark, word_cue, last = phrase_mark[ph_k], cue.get(w["text"].lower(), ""), last_word[ph_k] == k
         for j, s in enumerate(syls):
-            ph = s.get("phonemes", [])
-            nuc = [(q["start"], q["end"]) for q in ph if q["symbol"] in VOWELS]
+            nuc, lips = None, []
+            for q in s.get("phonemes", []):    # one pass: the first vowel and every p/b/m (disjoint sets)
+                sym = q["symbol"]
+                if sym in VOWELS:
+                    if nuc is None:
+                        nuc = (q["start"], q["end"])
+                elif sym in LIPS:
+                    lips.append((q["start"], q["end"]))
             start, end = float(s["start"]), float(s["end"])
-            lips = [(q["start"], q["end"]) for q in ph if q["symbol"] in LIPS]
-            out.append(Syl(k, start, end, nuc[0] if nuc else (start, end), j == si, ph_k, False, False,
+            out.append(Syl(k, start, end, nuc if nuc is not None else (start, end), j == si, ph_k, False, False,
                            j == si and last, mark, word_cue, lips))
     for i in range(1, len(out)):
         a, b = out[i - 1], out[i]
