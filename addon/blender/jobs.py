@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from ..core.gcpause import no_gc
 
-_KEPT: dict[int, dict[int, dict]] = {}   # token → {line index in its chunk → analysis} (this worker's)
+_KEPT: dict[int, dict[int, tuple]] = {}   # token → {line index in its chunk → (analysis, its front)} (this worker's)
 
 
 def extents(token: int, items, fps: float) -> list[tuple]:
@@ -36,8 +36,8 @@ def _extents(token: int, items, fps: float) -> list[tuple]:
             if lexicon:
                 lex = lexicons.get(lexicon) or lexicons.setdefault(lexicon, ELexicon(user_path=lexicon))
             analysis = analyze(text, rate=rate, lexicon=lex)
-            ctx = _front(analysis, fps, 0, make_controls(**controls))[2]   # the frames do not depend on the start
-            kept[k] = analysis
+            timed, plan, ctx = _front(analysis, fps, 0, make_controls(**controls))   # not the start's either
+            kept[k] = (analysis, (timed, plan))   # coart.begin(front=...) takes them up again
             out.append((True, (ctx.count - 1, float(analysis.get("duration", 0)))))
         except Exception as exc:   # noqa: BLE001 — raised by the caller when it reaches the line
             out.append((False, exc))
@@ -64,8 +64,9 @@ def _plan_chunk(token: int, lines, fps: float, faces: dict, report: bool, last: 
     by_face: dict = {}
     for j, (k, start, controls, strength, frames, face, _) in enumerate(lines):
         try:
-            a = kept.pop(k)
-            pend = (begin_with if strength else begin)(a, fps=fps, start_frame=start, frames=frames, **controls)
+            a, front = kept.pop(k)
+            pend = (begin_with if strength else begin)(a, fps=fps, start_frame=start, frames=frames, front=front,
+                                                       **controls)
             by_face.setdefault(face, []).append((j, a, pend))
         except Exception as exc:   # noqa: BLE001
             out[j] = (False, exc)
