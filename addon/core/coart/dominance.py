@@ -77,7 +77,9 @@ def windows(segs, code, th_b, th_a, cexp, fps, s0, f0, n_f):
     start = np.array([s.start for s in segs])
     end = np.array([s.end for s in segs])
     # rest/hold and p/b/m/f/v are full across their interval; other phonemes over their middle CORE fraction
-    plateau = np.array([s.kind in ("rest", "hold") or s.constrained for s in segs])
+    from .constraints import constrained_classes
+    cc = constrained_classes()   # Segment.constrained, inline (its property looks the classes up per segment)
+    plateau = np.array([s.kind in ("rest", "hold") or (s.kind == "phone" and s.viseme in cc) for s in segs])
     mid = 0.5 * (start + end)
     half = np.where(plateau, 0.5 * (end - start), 0.5 * CORE * (end - start))
     core_lo, core_hi = mid - half, mid + half
