@@ -36,8 +36,10 @@ controls.py from data/controls.tsv; viseme classes: phonemes.Viseme from data/vi
 
 Many lines (issue 9.11): animate_many() / strength.animate_many_with() give the list of one call per line, made
 together: begin() runs a line up to its keys (a Pending, its last key frame known), finish_many() makes the keys of
-all of them in a few simplifications (manykeys.py) and, for lines with strength and no frame weights, their
-dominance blends in one set of numpy calls (manyblend.py). animation.py holds animate() and run_passes().
+all of them in a few simplifications (manykeys.py) and, for lines without frame weights (frames="none", with or
+without strength), their dominance blends in one set of numpy calls (manyblend.py) and their constraints over
+their rows stacked (manyconstraints.py; a short line's spans on Python numbers: linespans.py). animation.py holds
+animate() and run_passes().
 
 animation_parts() gives the same document for a writer that encodes it a piece at a time (the CLI's
 `animate --json`, issue 9.12): steps 3-4 run on chunks of frames (_Chunks: each chunk's kept frames are bit for
