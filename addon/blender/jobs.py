@@ -18,13 +18,13 @@ _KEPT: dict[int, dict[int, tuple]] = {}   # token â†’ {line index in its chunk â
 
 
 def extents(token: int, items, fps: float) -> list[tuple]:
+    """[(True, (frames from the start to the last key, duration s)) or (False, the exception)] for
+    [(text, rate, lexicon path or "", controls)]; the analyses are kept for ``plan_chunk(token, ...)``."""
     with no_gc():   # the collector re-walking every kept analysis after each line (core/gcpause.py)
         return _extents(token, items, fps)
 
 
 def _extents(token: int, items, fps: float) -> list[tuple]:
-    """[(True, (frames from the start to the last key, duration s)) or (False, the exception)] for
-    [(text, rate, lexicon path or "", controls)]; the analyses are kept for ``plan_chunk(token, ...)``."""
     from ..core.analyze import analyze
     from ..core.coart.animation import _front
     from ..core.coart.controls import make_controls
@@ -44,16 +44,16 @@ def _extents(token: int, items, fps: float) -> list[tuple]:
     return out
 
 
-def plan_chunk(token: int, lines, fps: float, faces: dict, report: bool, last: bool = True) -> list[tuple]:
+def plan_chunk(token: int, lines, fps: float, faces: dict, report: bool, last: bool = True) -> tuple:
+    """[(True, (analysis, animation, curves, report lines or None, life or None, timings JSON)) or (False, the
+    exception)] for ``lines`` = [(index in the chunk, start frame, controls, strength, frames, face, life seed or
+    None)]; ``faces`` {face: (rows, limits, slim, life channels)}, packed by ``pack_curves``. Forgets those lines'
+    analyses (``last``: the chunk's, all of them)."""
     with no_gc():
         return _plan_chunk(token, lines, fps, faces, report, last)
 
 
-def _plan_chunk(token: int, lines, fps: float, faces: dict, report: bool, last: bool) -> list[tuple]:
-    """[(True, (analysis, animation, curves, report lines or None, life or None, timings JSON)) or (False, the
-    exception)] for ``lines`` = [(index in the chunk, start frame, controls, strength, frames, face, life seed or
-    None)]; ``faces`` {face: (rows, limits, slim, life channels)}. Forgets those lines' analyses (``last``: the
-    chunk's, all of them)."""
+def _plan_chunk(token: int, lines, fps: float, faces: dict, report: bool, last: bool) -> tuple:
     from ..core.analysis_json import analysis_json
     from ..core.coart import begin
     from ..core.coart.strength import begin_with
