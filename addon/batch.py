@@ -340,6 +340,8 @@ def save_blend(out: str) -> None:
     for snd in bpy.data.sounds:
         snd.filepath = bpy.path.abspath(snd.filepath)
     bpy.ops.wm.save_as_mainfile(filepath=out, compress=True)
+    if not len(bpy.data.sounds):   # keys only: nothing to make relative (10,000 shots: seconds per save)
+        return
     for snd in bpy.data.sounds:
         try:
             snd.filepath = "//" + os.path.relpath(snd.filepath, os.path.dirname(out)).replace(os.sep, "/")
