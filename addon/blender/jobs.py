@@ -29,12 +29,10 @@ def _extents(token: int, items, fps: float) -> list[tuple]:
     from ..core.coart.animation import _front
     from ..core.coart.controls import make_controls
     from ..core.lang.evowel import ELexicon
-    kept, lexicons, out = _KEPT.setdefault(token, {}), {}, []
+    kept, out = _KEPT.setdefault(token, {}), []
     for k, (text, rate, lexicon, controls) in enumerate(items):
         try:
-            lex = None
-            if lexicon:
-                lex = lexicons.get(lexicon) or lexicons.setdefault(lexicon, ELexicon(user_path=lexicon))
+            lex = _lexicon(lexicon, ELexicon) if lexicon else None
             analysis = analyze(text, rate=rate, lexicon=lex)
             timed, plan, ctx = _front(analysis, fps, 0, make_controls(**controls))   # not the start's either
             kept[k] = (analysis, (timed, plan))   # coart.begin(front=...) takes them up again
@@ -42,6 +40,22 @@ def _extents(token: int, items, fps: float) -> list[tuple]:
         except Exception as exc:   # noqa: BLE001 — raised by the caller when it reaches the line
             out.append((False, exc))
     return out
+
+
+_LEXICONS: dict[tuple, object] = {}   # a user lexicon read once per worker (while its file is unchanged)
+
+
+def _lexicon(path: str, ELexicon):
+    import os
+    try:
+        st = os.stat(path)
+        key = (path, st.st_mtime_ns, st.st_size)
+    except OSError:
+        return ELexicon(user_path=path)   # its error, as the main process would say it
+    lex = _LEXICONS.get(key)
+    if lex is None:
+        lex = _LEXICONS[key] = ELexicon(user_path=path)
+    return lex
 
 
 def plan_chunk(token: int, lines, fps: float, faces: dict, report: bool, last: bool = True) -> tuple:

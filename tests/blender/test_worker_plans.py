@@ -162,3 +162,27 @@ def test_lines_planned_here_among_lines_made_in_workers(pool, monkeypatch):
     for (a, _), (b, _) in zip(want, got):
         assert json.dumps(a.animation, sort_keys=True) == json.dumps(b.animation, sort_keys=True)
     assert pool.result(pool.submit("core.workers:ping")) is True   # the pool goes on
+
+
+def test_a_user_lexicon_reads_the_same_in_the_workers(pool, tmp_path):
+    from pathlib import Path
+    lex = str(Path(__file__).resolve().parents[2] / "examples" / "lexicon.tsv")
+    reqs = lambda: [line.LineRequest(f"x{i}", t, start_frame=None, lexicon=lex if i % 2 else "")  # noqa: E731
+                    for i, t in enumerate(["teras rumah", "apel merah", "mereka senang"] * 8)]
+    obj, rows = _face()
+    here = line.plan_lines(reqs(), 24.0, obj, rows, 1, staged=False)
+    obj, rows = _face()
+    there = line.plan_lines(reqs(), 24.0, obj, rows, 1, pool=pool)
+    assert [json.dumps(p.analysis, sort_keys=True) for p, _ in here] == \
+        [json.dumps(p.analysis, sort_keys=True) for p, _ in there]
+    assert here[0][0].analysis != here[3][0].analysis   # "teras rumah" with and without the lexicon differ
+    bad = tmp_path / "bad.tsv"
+    bad.write_text("word\trespelling\nbebek\tb?b?k?\n", encoding="utf-8")
+    said = []
+    for kw in ({"staged": False}, {"pool": pool}):
+        obj, rows = _face()
+        with pytest.raises(Exception) as err:
+            line.plan_lines([line.LineRequest("b1", "bebek", start_frame=None, lexicon=str(bad))], 24.0, obj, rows,
+                            1, **kw)
+        said.append((type(err.value), str(err.value)))
+    assert said[0] == said[1]
