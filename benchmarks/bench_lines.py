@@ -220,9 +220,11 @@ def main(argv=None) -> None:
         import tempfile
         with tempfile.TemporaryDirectory() as tmp:
             b, g = batch_run(a.base, tmp), batch_run(a.lines, tmp)
-        print(f"batch (bundled face)   {a.base:>6}: {b['wall']:7.2f} s wall {b['cpu']:7.2f} s cpu incl. workers   "
-              f"{a.lines:>6}: {g['wall']:7.2f} s wall {g['cpu']:7.2f} s cpu   wall ratio {g['wall'] / b['wall']:5.1f}"
-              f" (linear: {a.lines / a.base:.0f}); peak memory of the batch process {g['peak']:.0f} MB")
+        for n, r in ((a.base, b), (a.lines, g)):
+            print(f"batch (bundled face) {n:>6} shots: {r['wall']:7.2f} s wall; cpu {r['cpu']:6.2f} s with its "
+                  f"workers = {r['cpu'] / n * 1000:5.2f} ms/shot; peak memory of the batch process {r['peak']:.0f} MB")
+        print(f"{'':<22} wall ratio {g['wall'] / b['wall']:5.1f}, cpu ratio {g['cpu'] / b['cpu']:5.1f} (linear: "
+              f"{a.lines / a.base:.0f}); 10,000-shot target 60 s: wall {g['wall'] * 10000 / a.lines:.0f} s")
     print(f"peak memory (ru_maxrss) {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")
 
 
