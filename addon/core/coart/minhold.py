@@ -38,6 +38,8 @@ class _Slots:
     def __init__(self, segs):
         self.seg = list(segs)
         self.head = list(range(len(self.seg)))
+        cc = constrained_classes()   # per entry of seg: Segment.constrained (only a merge changes a kind)
+        self.con = [s.kind == "phone" and s.viseme in cc for s in self.seg]
 
     def __len__(self) -> int:
         return len(self.seg)
@@ -46,7 +48,9 @@ class _Slots:
         return self.seg[self.head[k]]
 
     def __setitem__(self, k: int, seg) -> None:
-        self.seg[self.head[k]] = seg
+        h = self.head[k]
+        self.seg[h] = seg
+        self.con[h] = seg.kind == "phone" and seg.viseme in constrained_classes()
 
     def same(self, a: int, b: int) -> bool:
         """Do positions a and b show one (merged) segment?"""
@@ -80,11 +84,9 @@ def enforce(segs: list, min_hold: float) -> tuple[list, list[int]]:
 
 def _spare(slots: _Slots, i: int, step: int, min_hold: float) -> tuple[float, int]:
     """(seconds segment i may borrow, position of the lender) on one side (step -1: left, +1: right)."""
-    seg, head = slots.seg, slots.head
+    seg, head, con = slots.seg, slots.head, slots.con   # con: Segment.constrained of each entry
     n = len(head)
-    cc = constrained_classes()   # Segment.constrained, inline (this runs a few dozen times a line)
-    s = seg[head[i]]
-    short_is_constrained = s.kind == "phone" and s.viseme in cc
+    short_is_constrained = con[head[i]]
     moved = 0
     for k in range(1, REACH + 1):
         j = i + step * k
@@ -94,12 +96,11 @@ def _spare(slots: _Slots, i: int, step: int, min_hold: float) -> tuple[float, in
         lender, before = seg[hj], seg[hb]    # before: the segment between it and i (or i)
         if lender.kind == "glide" or hj == hb:
             return 0.0, j
-        if k > 1 and not (short_is_constrained or (before.kind == "phone" and before.viseme in cc)):
+        if k > 1 and not (short_is_constrained or con[hb]):
             return 0.0, j  # a short vowel moves only a p/b/m/f/v over whole; a short p/b/m/f/v moves anything
         # a rest keeps half of min_hold; a p/b/m/f/v that must stay visible may take a neighbour down to MERGE x
         # min_hold, unless that one is itself squeezed between two p/b/m/f/v ("bibi": the i keeps its frames)
-        other = seg[head[j + step]] if 0 <= j + step < n else lender
-        squeezed = (lender.kind == "phone" and lender.viseme in cc) or (other.kind == "phone" and other.viseme in cc)
+        squeezed = con[hj] or con[head[j + step] if 0 <= j + step < n else hj]
         floor = 0.5 if lender.kind == "rest" else MERGE if short_is_constrained and not squeezed else 1.0
         spare = (lender.end - lender.start) - floor * min_hold
         if spare > TIME_EPS:
