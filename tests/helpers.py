@@ -35,3 +35,15 @@ def syllable_split(word: str) -> str:
     """The syllables of one word, joined with '-'."""
     (w,) = analyze(word)["words"]
     return "-".join(s["text"] for s in w["syllables"])
+
+
+def late_analysis(a: dict, seconds: float) -> dict:
+    """The analysis with every time moved ``seconds`` later: a long silent lead-in (coart/leadin.py)."""
+    def walk(o):
+        if isinstance(o, dict):
+            return {k: (v + seconds if k in ("start", "end") and isinstance(v, (int, float)) else walk(v))
+                    for k, v in o.items()}
+        return [walk(v) for v in o] if isinstance(o, list) else o
+    out = walk(a)
+    out["duration"] = a["duration"] + seconds
+    return out

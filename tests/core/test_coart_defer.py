@@ -10,21 +10,14 @@ import pytest
 
 from addon.core import analyze, coart
 from addon.core.coart import manyblend
+from tests.helpers import late_analysis
 
 TEXTS = ["halo", "aku mendapat kiriman kado ulang tahun dari ibu", "bibi mama papa", "pagi, bapak! apa kabar?",
          "ayah membaca koran setiap pagi sebelum berangkat kerja", "mama memukul bebek di kebun", "ya", "sudah"]
 
 
 def _late(a: dict, seconds: float) -> dict:
-    """The analysis with every time moved ``seconds`` later: a long silent lead-in."""
-    def walk(o):
-        if isinstance(o, dict):
-            return {k: (v + seconds if k in ("start", "end") and isinstance(v, (int, float)) else walk(v))
-                    for k, v in o.items()}
-        return [walk(v) for v in o] if isinstance(o, list) else o
-    out = walk(a)
-    out["duration"] = a["duration"] + seconds
-    return out
+    return late_analysis(a, seconds)
 
 
 def _js(docs) -> list[str]:
