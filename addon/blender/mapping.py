@@ -11,6 +11,8 @@ from importlib import resources
 
 import numpy as np
 
+from ..core.coart.fastnp import clip
+
 from ..core import tables
 from ..core.errors import LafalDataError
 
@@ -169,11 +171,7 @@ def key_curves(animation, rows, limits=None) -> dict[str, tuple[np.ndarray, np.n
 
     One source with weight 1 keeps its keys as they are; several sources are summed on the union of their
     frames (linear interpolation between a source's own keys). ``limits`` maps key → (min, max)."""
-    sources = {}
-    for ch, pts in (animation.get("channels") or {}).items():
-        arr = np.asarray(pts, dtype=np.float64).reshape(-1, 2)
-        if len(arr):
-            sources[ch] = (arr[:, 0], arr[:, 1])
+    sources = _channel_arrays(animation.get("channels") or {})
     sources.update({VISEME_PREFIX + k: v for k, v in viseme_curves(animation).items()})
     per_key: dict[str, list[tuple[str, float]]] = {}
     for src, key, weight in rows:
@@ -191,7 +189,31 @@ def key_curves(animation, rows, limits=None) -> dict[str, tuple[np.ndarray, np.n
                 sf, sv = sources[s]
                 v += w * np.interp(f, sf, sv)
         lo, hi = (limits or {}).get(key, (0.0, 1.0))
-        out[key] = (f, np.clip(v, lo, hi))
+        out[key] = (f, clip(v, lo, hi))   # np.clip's own ufunc: the same values, without its wrapper's cost
+    return out
+
+
+def _channel_arrays(chans: dict) -> dict:
+    """{channel: (frames, values)} of an animation's "channels" ({name: [[frame, value], ...]}): every channel's
+    keys read in one numpy call (views of one array), not one call a channel; a malformed channel alone as before."""
+    names = [ch for ch, pts in chans.items() if isinstance(pts, list) and pts]
+    try:
+        flat = np.array([kv for ch in names for kv in chans[ch]], dtype=np.float64)
+        ok = flat.ndim == 2 and flat.shape[1] == 2
+    except (TypeError, ValueError):
+        ok = False
+    if not ok or len(names) != sum(1 for pts in chans.values() if len(pts)):
+        out = {}
+        for ch, pts in chans.items():
+            arr = np.asarray(pts, dtype=np.float64).reshape(-1, 2)
+            if len(arr):
+                out[ch] = (arr[:, 0], arr[:, 1])
+        return out
+    out, at = {}, 0
+    for ch in names:
+        k = len(chans[ch])
+        out[ch] = (flat[at:at + k, 0], flat[at:at + k, 1])
+        at += k
     return out
 
 
