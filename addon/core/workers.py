@@ -232,6 +232,12 @@ def pid() -> int:
     return os.getpid()
 
 
+def loaded(name: str) -> bool:
+    """Whether the worker has imported module ``name`` (tests: a worker never imports bpy, which Blender's own
+    Python cannot import outside Blender)."""
+    return name in sys.modules
+
+
 def analyze_texts(items) -> list[tuple]:
     """[(True, analysis) or (False, the exception)] for [(text, rate, lexicon path or "")]: a bad line's error
     is raised by the caller when it reaches that line, as if it had analysed it itself."""

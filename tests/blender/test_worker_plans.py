@@ -186,3 +186,12 @@ def test_a_user_lexicon_reads_the_same_in_the_workers(pool, tmp_path):
                             1, **kw)
         said.append((type(err.value), str(err.value)))
     assert said[0] == said[1]
+
+
+def test_the_workers_never_import_bpy(pool):
+    """Blender's own Python cannot import bpy outside Blender: a worker that did would fail there (the venv's bpy
+    module would hide it here)."""
+    obj, rows = _face()
+    line.plan_lines(_reqs()[:10], 24.0, obj, rows, 1, pool=pool, report=True)
+    assert not any(pool.result(pool.submit("core.workers:loaded", "bpy", after=j))
+                   for j in [pool.submit("core.workers:pid") for _ in pool.procs])
