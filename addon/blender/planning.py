@@ -49,11 +49,11 @@ def with_animation(p: Plan, animation: dict) -> Plan:
     return p
 
 
-def begin(req: LineRequest, fps: float, frames: str = "weights", analysed=None):
+def begin(req: LineRequest, fps: float, frames: str = "weights"):
     """plan() up to the animation's keys: (Plan without animation, coart.Pending); ``with_animation(p,
     coart.finish_many([...])[i])`` completes it (blender/cast.py plans a script this way: its keys together)."""
     from ..core import coart
-    p = timed(req, fps, analysed)
+    p = timed(req, fps)
     kw = {k: v for k, v in dict(req.controls).items() if v is not None}
     if req.strength:
         from ..core.coart import strength as strength_mod
@@ -61,16 +61,14 @@ def begin(req: LineRequest, fps: float, frames: str = "weights", analysed=None):
     return p, coart.begin(p.analysis, fps=fps, start_frame=req.start_frame, frames=frames, **kw)
 
 
-def timed(req: LineRequest, fps: float, analysed=None) -> Plan:
-    """The line's timings (text analysis, aligned recording or guide voice), its animation still None.
-    ``analysed``: a function giving the text's analysis made already (in a worker process, blender/staging.py),
-    called where the analysis would be made here (a bad line fails at the same point)."""
+def timed(req: LineRequest, fps: float) -> Plan:
+    """The line's timings (text analysis, aligned recording or guide voice), its animation still None."""
     from ..core import analyze, audio
     text = checked_request(req)
     info, warnings = [], []
     sound_path = ""
     lexicon = None
-    if req.lexicon and analysed is None:
+    if req.lexicon:
         from ..core.lang.evowel import ELexicon
         lexicon = ELexicon(user_path=req.lexicon)   # LafalDataError with file and line when malformed
     if req.audio:
@@ -92,7 +90,7 @@ def timed(req: LineRequest, fps: float, analysed=None) -> Plan:
         analysis = audio.speak(analyze.analyze(text, rate=req.rate, lexicon=lexicon), sound_path, **kw)
         info.append(f"Guide voice written to {sound_path}.")
     else:
-        analysis = analysed() if analysed is not None else analyze.analyze(text, rate=req.rate, lexicon=lexicon)
+        analysis = analyze.analyze(text, rate=req.rate, lexicon=lexicon)
         info.append("No recording and no guide voice: keys only, no sound strip.")
     warnings += list(analysis.get("warnings") or [])
     return Plan(req, analysis, None, fps, sound_path, info, list(dict.fromkeys(warnings)))

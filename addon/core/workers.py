@@ -238,23 +238,6 @@ def loaded(name: str) -> bool:
     return name in sys.modules
 
 
-def analyze_texts(items) -> list[tuple]:
-    """[(True, analysis) or (False, the exception)] for [(text, rate, lexicon path or "")]: a bad line's error
-    is raised by the caller when it reaches that line, as if it had analysed it itself."""
-    from .analyze import analyze
-    from .lang.evowel import ELexicon
-    lexicons, out = {}, []
-    for text, rate, lexicon in items:
-        try:
-            lex = None
-            if lexicon:
-                lex = lexicons.get(lexicon) or lexicons.setdefault(lexicon, ELexicon(user_path=lexicon))
-            out.append((True, analyze(text, rate=rate, lexicon=lex)))
-        except Exception as exc:   # noqa: BLE001 — handed back whole
-            out.append((False, exc))
-    return out
-
-
 def _kill(p, wait: float = 2.0) -> None:
     try:
         if p.stdin:

@@ -86,7 +86,7 @@ def test_closing_does_not_wait_for_a_job_nobody_wants():
     if pool is None:
         pytest.skip("no worker process could be started here")
     long_text = " ".join(["mama memukul bebek di kebun"] * 40000)   # tens of seconds of analysis
-    pool.submit("core.workers:analyze_texts", [(long_text, 1.0, "")])
+    pool.submit("blender.jobs:extents", 1, [(long_text, 1.0, "", {})], 24.0)
     time.sleep(0.5)                                                  # the worker is busy with it now
     t0 = time.perf_counter()
     pool.close()
